@@ -1,0 +1,468 @@
+//! The per-tick controller a firmware runs (SPEC §1): intent inference,
+//! periodic mode selection and blended shared control in one call.
+
+use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
+use crate::inference::{Evidence, InferenceError};
+use crate::pose::{Kinematics, PoseError};
+use crate::selection::{Projection, SelectionError, SelectionParams, select_mode};
+use crate::{
+    Command, DistributionError, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS,
+    ModeError, ModeSet, Real,
+};
+use core::fmt;
+use serde::{Deserialize, Serialize};
+
+/// Everything the controller is configured with. Every field is public and
+/// settable; [`ControllerConfig::paper`] gives the documented defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct ControllerConfig<R: Real> {
+    /// Control period `Delta t` (s).
+    pub dt: R,
+    /// Intent inference scheme.
+    pub inference: Inference<R>,
+    /// Mode selection.
+    pub selection: SelectionParams<R>,
+    /// Re-select the mode after every this many ticks (0: never).
+    pub select_every: u16,
+    /// The autonomy.
+    pub autonomy: Autonomy<R>,
+    /// The arbitration ramp.
+    pub ramp: AlphaRamp<R>,
+    /// The interface's per-dimension limit: each component of the user's
+    /// command is clamped to `[-v_lim, v_lim]` (the set `U^m`).
+    pub user_limit: R,
+}
+
+impl<R: Real> ControllerConfig<R> {
+    /// The paper's point-robot configuration with the given schemes:
+    /// `dt = 0.1 s`, selection every 4 ticks, attractor-only autonomy capped
+    /// at 0.2, the paper's ramp, `v_lim = 0.2`.
+    pub fn paper(inference: Inference<R>, scheme: crate::SelectionScheme) -> Self {
+        Self {
+            dt: R::lit(0.1),
+            inference,
+            selection: SelectionParams::paper(scheme),
+            select_every: 4,
+            autonomy: Autonomy {
+                repeller_mu: None,
+                speed_cap: R::lit(0.2),
+            },
+            ramp: AlphaRamp::paper(),
+            user_limit: R::lit(0.2),
+        }
+    }
+
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !self.dt.r_is_finite() || self.dt <= R::zero() {
+            return Err(ConfigError::BadTimeStep);
+        }
+        if !self.user_limit.r_is_finite() || self.user_limit <= R::zero() {
+            return Err(ConfigError::BadUserLimit);
+        }
+        self.inference.validate().map_err(ConfigError::Inference)?;
+        self.selection.validate().map_err(ConfigError::Selection)?;
+        self.autonomy.validate().map_err(ConfigError::Blend)?;
+        self.ramp.validate().map_err(ConfigError::Blend)
+    }
+}
+
+/// Why a controller cannot be built or reconfigured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ConfigError {
+    /// `dt` is not a positive finite number.
+    BadTimeStep,
+    /// `user_limit` is not a positive finite number.
+    BadUserLimit,
+    /// Inference parameters.
+    Inference(InferenceError),
+    /// Mode-selection parameters.
+    Selection(SelectionError),
+    /// Autonomy or ramp parameters.
+    Blend(BlendError),
+    /// The mode set, or the initial mode.
+    Mode(ModeError),
+    /// Goals or the initial state.
+    Pose(PoseError),
+    /// The initial distribution.
+    Distribution(DistributionError),
+    /// The mode set's dimension count, the goals' space and the kinematics'
+    /// space disagree, or the distribution's goal count is not the goal set's.
+    Mismatch,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::BadTimeStep => f.write_str("dt must be a positive finite number"),
+            Self::BadUserLimit => f.write_str("user_limit must be a positive finite number"),
+            Self::Inference(e) => write!(f, "inference: {e}"),
+            Self::Selection(e) => write!(f, "mode selection: {e}"),
+            Self::Blend(e) => write!(f, "shared control: {e}"),
+            Self::Mode(e) => write!(f, "mode set: {e}"),
+            Self::Pose(e) => write!(f, "goals or state: {e}"),
+            Self::Distribution(e) => write!(f, "goal distribution: {e}"),
+            Self::Mismatch => f.write_str(
+                "the mode set, the goals and the kinematics do not describe the same space",
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// Why one tick's input was rejected. The controller's state is unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TickError {
+    /// The user's command has a NaN or infinite component.
+    NonFiniteCommand,
+    /// The robot state is not acceptable.
+    State(PoseError),
+}
+
+impl fmt::Display for TickError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFiniteCommand => f.write_str("the user command is NaN or infinite"),
+            Self::State(e) => write!(f, "robot state: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for TickError {}
+
+/// What one tick produces.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct TickOutput<R: Real> {
+    /// The blended command `u_f` to send to the robot.
+    pub command: Command<R>,
+    /// The control mode the user should be in for the next tick.
+    pub mode: u8,
+    /// Whether this tick changed the mode.
+    pub mode_changed: bool,
+    /// `g*`, the most probable goal.
+    pub goal: u8,
+    /// The blending weight `alpha`.
+    pub alpha: R,
+    /// The goal distribution after this tick's update.
+    pub distribution: GoalDistribution<R>,
+}
+
+/// The shared-control controller: call [`tick`](Self::tick) once per control
+/// period.
+///
+/// ```
+/// use intent_core::*;
+/// use nalgebra::Vector2;
+/// let goals = GoalSet::new(&[Pose::R2(Vector2::new(0.5, 0.3)), Pose::R2(Vector2::new(0.5, -0.3))]).unwrap();
+/// let config = ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl);
+/// let start = Pose::R2(Vector2::new(0.0, 0.0));
+/// let mut c = Controller::new(PointRobot { space: Space::R2 }, config, goals,
+///                             ModeSet::singles(2).unwrap(), 0, &start).unwrap();
+/// let mut u = Command::zeros();
+/// u[0] = 0.2; // the user pushes along x, the only axis mode [1] reaches
+/// let out = c.tick(&u, &start).unwrap();
+/// assert_eq!(out.mode, 1);         // KL asks for the y axis: it separates the goals
+/// assert!(out.mode_changed);
+/// assert_eq!(out.command[0], 0.2); // no confidence yet, so no assistance
+/// ```
+#[derive(Debug, Clone)]
+pub struct Controller<R: Real, K: Kinematics<R>> {
+    kinematics: K,
+    config: ControllerConfig<R>,
+    goals: GoalSet<R>,
+    modes: ModeSet,
+    mode: u8,
+    p: GoalDistribution<R>,
+    ticks: u32,
+    greedy_scale: [[R; MAX_DIMS]; MAX_GOALS],
+}
+
+impl<R: Real, K: Kinematics<R>> Controller<R, K> {
+    /// Builds a controller with a uniform goal distribution. `start` is the
+    /// robot's state at the start of the task (GRD's normalisation uses it).
+    pub fn new(
+        kinematics: K,
+        config: ControllerConfig<R>,
+        goals: GoalSet<R>,
+        modes: ModeSet,
+        initial_mode: usize,
+        start: &K::State,
+    ) -> Result<Self, ConfigError> {
+        let p = GoalDistribution::uniform(goals.len()).map_err(ConfigError::Distribution)?;
+        Self::with_distribution(kinematics, config, goals, modes, initial_mode, start, p)
+    }
+
+    /// As [`new`](Self::new) with a given initial distribution.
+    pub fn with_distribution(
+        kinematics: K,
+        config: ControllerConfig<R>,
+        goals: GoalSet<R>,
+        modes: ModeSet,
+        initial_mode: usize,
+        start: &K::State,
+        p: GoalDistribution<R>,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let space = kinematics.space();
+        if goals.space() != space || modes.n_dims() != space.n_dims() || p.len() != goals.len() {
+            return Err(ConfigError::Mismatch);
+        }
+        if initial_mode >= modes.len() {
+            return Err(ConfigError::Mode(ModeError::ModeOutOfRange));
+        }
+        kinematics.validate(start).map_err(ConfigError::Pose)?;
+        let mut greedy_scale = [[R::one(); MAX_DIMS]; MAX_GOALS];
+        if config.selection.greedy_normalised {
+            let pose = kinematics.pose(start);
+            for (scale, g) in greedy_scale.iter_mut().zip(goals.poses()) {
+                let d = pose.delta_to(g).map_err(ConfigError::Pose)?;
+                for (s, k) in scale.iter_mut().zip(0..MAX_DIMS) {
+                    let a = d[k].r_abs();
+                    // A goal already reached along k pulls nothing there.
+                    *s = if a > R::lit(1e-9) { a } else { R::one() };
+                }
+            }
+        }
+        Ok(Self {
+            kinematics,
+            config,
+            goals,
+            modes,
+            mode: initial_mode as u8,
+            p,
+            ticks: 0,
+            greedy_scale,
+        })
+    }
+
+    /// One control tick: update `p` from the user's command `u_h` (clamped to
+    /// the current mode's command set) at robot state `state`, blend, and
+    /// every `select_every` ticks choose the mode for the next ones.
+    pub fn tick(&mut self, u_h: &Command<R>, state: &K::State) -> Result<TickOutput<R>, TickError> {
+        if u_h.iter().any(|x| !x.r_is_finite()) {
+            return Err(TickError::NonFiniteCommand);
+        }
+        self.kinematics.validate(state).map_err(TickError::State)?;
+        let n_dims = self.modes.n_dims();
+        let lim = self.config.user_limit;
+        // The mode index is always valid; an impossible miss sends nothing.
+        let mut u = self
+            .modes
+            .get(usize::from(self.mode))
+            .map_or(Command::zeros(), |m| m.restrict(u_h));
+        for x in u.iter_mut() {
+            *x = x.r_max(-lim).r_min(lim);
+        }
+
+        let pose = self.kinematics.pose(state);
+        let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
+        let n = self
+            .goals
+            .deltas_from(&pose, &mut deltas)
+            .map_err(TickError::State)?;
+        let deltas = deltas.get(..n).unwrap_or(&[]);
+        let ev = Evidence::gather(&u, deltas, n_dims);
+        self.p = self
+            .config
+            .inference
+            .update_with(&self.p, &ev, self.config.dt);
+
+        let (goal, p_star) = self.p.argmax();
+        let alpha = self.config.ramp.alpha(p_star, n);
+        let u_r = self.config.autonomy.command(goal, deltas, n_dims);
+        let command = blend(alpha, &u_r, &u);
+
+        self.ticks = self.ticks.wrapping_add(1);
+        let every = u32::from(self.config.select_every);
+        let mut mode_changed = false;
+        if every > 0 && (self.ticks - 1).is_multiple_of(every) {
+            let new = self.select(state);
+            mode_changed = new != self.mode;
+            self.mode = new;
+        }
+        Ok(TickOutput {
+            command,
+            mode: self.mode,
+            mode_changed,
+            goal: goal as u8,
+            alpha,
+            distribution: self.p,
+        })
+    }
+
+    fn select(&self, state: &K::State) -> u8 {
+        let proj = Projection {
+            kinematics: &self.kinematics,
+            goals: &self.goals,
+            inference: &self.config.inference,
+            dt: self.config.dt,
+            p: &self.p,
+            state,
+        };
+        let choice = select_mode(
+            &proj,
+            &self.config.selection,
+            &self.modes,
+            usize::from(self.mode),
+            &self.greedy_scale,
+        );
+        choice.mode as u8
+    }
+
+    /// Sets the mode by hand (a user's manual switch). Out of range: rejected,
+    /// nothing changes.
+    pub fn set_mode(&mut self, mode: usize) -> Result<(), ModeError> {
+        if mode >= self.modes.len() {
+            return Err(ModeError::ModeOutOfRange);
+        }
+        self.mode = mode as u8;
+        Ok(())
+    }
+
+    /// The current mode's index.
+    pub fn mode(&self) -> usize {
+        usize::from(self.mode)
+    }
+
+    /// The current goal distribution.
+    pub fn distribution(&self) -> &GoalDistribution<R> {
+        &self.p
+    }
+
+    /// The goal set.
+    pub fn goals(&self) -> &GoalSet<R> {
+        &self.goals
+    }
+
+    /// The mode set.
+    pub fn modes(&self) -> &ModeSet {
+        &self.modes
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ControllerConfig<R> {
+        &self.config
+    }
+
+    /// The kinematics model.
+    pub fn kinematics(&self) -> &K {
+        &self.kinematics
+    }
+
+    /// Ticks since construction.
+    pub fn ticks(&self) -> u32 {
+        self.ticks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{PointRobot, Pose, SelectionScheme, Space};
+    use nalgebra::Vector2;
+
+    fn controller() -> (Controller<f64, PointRobot>, Pose<f64>) {
+        let goals = GoalSet::new(&[
+            Pose::R2(Vector2::new(0.5, 0.3)),
+            Pose::R2(Vector2::new(0.5, -0.3)),
+        ])
+        .unwrap();
+        let start = Pose::R2(Vector2::new(0.0, 0.0));
+        let c = Controller::new(
+            PointRobot { space: Space::R2 },
+            ControllerConfig::paper(Inference::paper_bayes(), SelectionScheme::Kl),
+            goals,
+            ModeSet::singles(2).unwrap(),
+            0,
+            &start,
+        )
+        .unwrap();
+        (c, start)
+    }
+
+    #[test]
+    fn rejected_tick_changes_nothing() {
+        let (mut c, start) = controller();
+        let before = c.clone();
+        let mut u = Command::zeros();
+        u[0] = f64::NAN;
+        assert_eq!(c.tick(&u, &start), Err(TickError::NonFiniteCommand));
+        let bad = Pose::R2(Vector2::new(f64::INFINITY, 0.0));
+        assert_eq!(
+            c.tick(&Command::zeros(), &bad),
+            Err(TickError::State(PoseError::NonFinite))
+        );
+        let wrong = Pose::R3(nalgebra::Vector3::zeros());
+        assert_eq!(
+            c.tick(&Command::zeros(), &wrong),
+            Err(TickError::State(PoseError::SpaceMismatch))
+        );
+        assert_eq!(c.distribution(), before.distribution());
+        assert_eq!(c.ticks(), 0);
+        assert_eq!(c.mode(), before.mode());
+    }
+
+    #[test]
+    fn off_mode_components_are_dropped_and_clamped() {
+        let (mut c, start) = controller();
+        let mut u = Command::zeros();
+        u[0] = 5.0; // clamped to 0.2
+        u[1] = 1.0; // not in mode [1]
+        let out = c.tick(&u, &start).unwrap();
+        assert_eq!(out.alpha, 0.0);
+        assert_eq!(out.command[0], 0.2);
+        assert_eq!(out.command[1], 0.0);
+    }
+
+    #[test]
+    fn assistance_engages_once_confident() {
+        let (mut c, mut x) = controller();
+        c.set_mode(1).unwrap();
+        let mut u = Command::zeros();
+        u[1] = 0.2; // toward goal 0 along y
+        let mut engaged = false;
+        for _ in 0..40 {
+            c.set_mode(1).unwrap();
+            let out = c.tick(&u, &x).unwrap();
+            x = x.step(&out.command, 0.1);
+            if out.alpha > 0.0 {
+                assert_eq!(out.goal, 0);
+                engaged = true;
+            }
+        }
+        assert!(engaged);
+        assert_eq!(c.set_mode(2), Err(ModeError::ModeOutOfRange));
+    }
+
+    #[test]
+    fn bad_configs_are_named() {
+        let goals = GoalSet::new(&[Pose::R2(Vector2::new(0.5, 0.3))]).unwrap();
+        let start = Pose::R2(Vector2::zeros());
+        let mut cfg = ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl);
+        cfg.ramp.rho2_ng = cfg.ramp.rho1_ng;
+        let e = Controller::new(
+            PointRobot { space: Space::R2 },
+            cfg,
+            goals.clone(),
+            ModeSet::singles(2).unwrap(),
+            0,
+            &start,
+        )
+        .unwrap_err();
+        assert_eq!(e, ConfigError::Blend(BlendError::BadRamp));
+        let cfg = ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl);
+        let e = Controller::new(
+            PointRobot { space: Space::R2 },
+            cfg,
+            goals,
+            ModeSet::singles(3).unwrap(),
+            0,
+            &start,
+        )
+        .unwrap_err();
+        assert_eq!(e, ConfigError::Mismatch);
+    }
+}

@@ -1,0 +1,541 @@
+//! Mode selection: forward projection (Algorithm 1) and the four
+//! disambiguation metrics (paper §IV-B..D, SPEC §4).
+//!
+//! | scheme | `D_m` | choice |
+//! |---|---|---|
+//! | [`SelectionScheme::Entropy`] | mean over `Vert(U^m)` of `ENT(p(t_b; u_h))` | argmin |
+//! | [`SelectionScheme::EntropyArgmax`] | the same | argmax (the authors' code) |
+//! | [`SelectionScheme::Kl`] | mean over `Vert(U^m)` of `KL(p(t_b; u_h) \|\| p(t_a))` | argmax |
+//! | [`SelectionScheme::Heuristic`] | `sum_{k in m} D_k`, `D_k = D_k+ + D_k-` (ref. [8]) | argmax |
+//! | [`SelectionScheme::Greedy`] | `sum_{k in m} \|x_g*,k - x_r,k\|` (optionally normalised) | argmax |
+//!
+//! Ties: two scores are equal when they differ by at most
+//! `tie_tolerance * max(|a|, |b|)`. The current mode is kept when it is among
+//! the best (in particular when all modes are equal); otherwise the lowest
+//! index among the best wins.
+
+use crate::pose::Kinematics;
+use crate::{
+    Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
+};
+use core::fmt;
+use serde::{Deserialize, Serialize};
+
+/// Why selection parameters are rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SelectionError {
+    /// A parameter is NaN or infinite.
+    NonFinite,
+    /// The projection speed must be positive.
+    BadSpeed,
+    /// Horizons need `1 <= horizon_steps <= heuristic_long_steps <= 1000`.
+    BadHorizon,
+    /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`.
+    OutOfRange,
+}
+
+impl fmt::Display for SelectionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::NonFinite => "a mode-selection parameter is NaN or infinite",
+            Self::BadSpeed => "the projection speed v_lim must be positive",
+            Self::BadHorizon => "horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000",
+            Self::OutOfRange => "heuristic_weight and tie_tolerance must lie in [0, 1]",
+        })
+    }
+}
+
+impl core::error::Error for SelectionError {}
+
+/// How the next control mode is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SelectionScheme {
+    /// GRD, the greedy "maximum potential" baseline (paper §V-A3).
+    Greedy,
+    /// ENT, lowest mean projected entropy (SPEC §4 erratum: argmin).
+    Entropy,
+    /// ENT as the authors' code computes it: highest mean projected entropy.
+    EntropyArgmax,
+    /// KL, highest mean information gain.
+    Kl,
+    /// HEU, the heuristic of the authors' earlier work.
+    Heuristic,
+}
+
+impl SelectionScheme {
+    /// The four schemes of the point-robot study, in the paper's order.
+    pub const STUDY: [SelectionScheme; 4] = [
+        SelectionScheme::Greedy,
+        SelectionScheme::Entropy,
+        SelectionScheme::Kl,
+        SelectionScheme::Heuristic,
+    ];
+
+    /// The paper's abbreviation: GRD, ENT, KL, HEU (ENT-MAX for the argmax
+    /// variant).
+    pub const fn abbreviation(self) -> &'static str {
+        match self {
+            Self::Greedy => "GRD",
+            Self::Entropy => "ENT",
+            Self::EntropyArgmax => "ENT-MAX",
+            Self::Kl => "KL",
+            Self::Heuristic => "HEU",
+        }
+    }
+}
+
+impl fmt::Display for SelectionScheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.abbreviation())
+    }
+}
+
+/// Parameters of mode selection.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct SelectionParams<R: Real> {
+    /// The scheme.
+    pub scheme: SelectionScheme,
+    /// `v_lim`: the magnitude of each vertex component of `U^m` used in
+    /// projection (m/s or rad/s).
+    pub v_lim: R,
+    /// `t_b - t_a` in control periods (10 at dt = 0.1 s is the paper's 1 s).
+    pub horizon_steps: u16,
+    /// HEU's `t_c - t_a` in control periods (2 s in ref. [8]).
+    pub heuristic_long_steps: u16,
+    /// HEU's weight `w`.
+    pub heuristic_weight: R,
+    /// Relative tolerance under which two scores are equal.
+    pub tie_tolerance: R,
+    /// GRD: divide each dimension's pull by the trial's starting distance
+    /// along it (the authors' code) instead of using it raw (the paper).
+    pub greedy_normalised: bool,
+}
+
+impl<R: Real> SelectionParams<R> {
+    /// The paper's values for `scheme`: `v_lim = 0.2`, 1 s and 2 s horizons at
+    /// 0.1 s, `w = 0.5`, tolerance `1e-3`, raw greedy pull.
+    pub fn paper(scheme: SelectionScheme) -> Self {
+        Self {
+            scheme,
+            v_lim: R::lit(0.2),
+            horizon_steps: 10,
+            heuristic_long_steps: 20,
+            heuristic_weight: R::lit(0.5),
+            tie_tolerance: R::lit(1e-3),
+            greedy_normalised: false,
+        }
+    }
+
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), SelectionError> {
+        for x in [self.v_lim, self.heuristic_weight, self.tie_tolerance] {
+            if !x.r_is_finite() {
+                return Err(SelectionError::NonFinite);
+            }
+        }
+        if self.v_lim <= R::zero() {
+            return Err(SelectionError::BadSpeed);
+        }
+        if self.horizon_steps == 0
+            || self.heuristic_long_steps < self.horizon_steps
+            || self.heuristic_long_steps > 1000
+        {
+            return Err(SelectionError::BadHorizon);
+        }
+        let unit = |x: R| x >= R::zero() && x <= R::one();
+        if !(unit(self.heuristic_weight) && unit(self.tie_tolerance)) {
+            return Err(SelectionError::OutOfRange);
+        }
+        Ok(())
+    }
+}
+
+/// Everything forward projection starts from at `t_a`.
+#[derive(Debug)]
+pub struct Projection<'a, R: Real, K: Kinematics<R>> {
+    /// The kinematics model (`SimulateKinematics`).
+    pub kinematics: &'a K,
+    /// The goal set.
+    pub goals: &'a GoalSet<R>,
+    /// The inference scheme (`UpdateIntent`).
+    pub inference: &'a Inference<R>,
+    /// The control period `Delta t`.
+    pub dt: R,
+    /// `p(t_a)`.
+    pub p: &'a GoalDistribution<R>,
+    /// `x_r(t_a)`.
+    pub state: &'a K::State,
+}
+
+impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
+    /// Algorithm 1, lines 4-9: hold `u_h` for `steps` periods, updating the
+    /// intent and then the kinematics each period; returns `p(t_b; u_h)`.
+    pub fn project(&self, u_h: &Command<R>, steps: u16) -> GoalDistribution<R> {
+        self.project_two(u_h, steps, steps).0
+    }
+
+    /// As [`project`](Self::project), returning the distributions after
+    /// `short` and after `long` periods from one pass (`short <= long`).
+    pub fn project_two(
+        &self,
+        u_h: &Command<R>,
+        short: u16,
+        long: u16,
+    ) -> (GoalDistribution<R>, GoalDistribution<R>) {
+        let n_dims = self.kinematics.space().n_dims();
+        let mut p = *self.p;
+        let mut x = *self.state;
+        let mut p_short = p;
+        let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
+        for s in 1..=long {
+            let pose = self.kinematics.pose(&x);
+            let Ok(n) = self.goals.deltas_from(&pose, &mut deltas) else {
+                break;
+            };
+            p = self
+                .inference
+                .update(&p, u_h, deltas.get(..n).unwrap_or(&[]), n_dims, self.dt);
+            x = self.kinematics.step(&x, u_h, self.dt);
+            if s == short {
+                p_short = p;
+            }
+        }
+        if short > long {
+            p_short = p;
+        }
+        (p_short, p)
+    }
+}
+
+/// The outcome of one mode selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeChoice<R: Real> {
+    /// Index of the chosen mode in the mode set.
+    pub mode: usize,
+    /// `D_m` for each mode, in mode-set order (the first `n_m` entries).
+    pub scores: [R; MAX_MODES],
+}
+
+/// Scores every mode and chooses one (SPEC §4).
+///
+/// `greedy_scale[g][k]` divides GRD's pull along `k` toward goal `g` (pass
+/// ones for the raw pull); `current` is the mode in use.
+///
+/// ```
+/// use intent_core::*;
+/// use nalgebra::Vector2;
+/// // Two goals that differ only along y: moving along y disambiguates them.
+/// let goals = GoalSet::new(&[Pose::R2(Vector2::new(0.5, 0.3)), Pose::R2(Vector2::new(0.5, -0.3))]).unwrap();
+/// let state = Pose::R2(Vector2::new(0.0, 0.0));
+/// let p = GoalDistribution::uniform(2).unwrap();
+/// let inference = Inference::paper_dnf();
+/// let proj = Projection { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
+///     inference: &inference, dt: 0.1, p: &p, state: &state };
+/// let modes = ModeSet::singles(2).unwrap();
+/// let kl = select_mode(&proj, &SelectionParams::paper(SelectionScheme::Kl), &modes, 0, &[[1.0; 6]; 8]);
+/// assert_eq!(kl.mode, 1);
+/// ```
+pub fn select_mode<R: Real, K: Kinematics<R>>(
+    proj: &Projection<'_, R, K>,
+    params: &SelectionParams<R>,
+    modes: &ModeSet,
+    current: usize,
+    greedy_scale: &[[R; MAX_DIMS]; MAX_GOALS],
+) -> ModeChoice<R> {
+    let mut scores = [R::zero(); MAX_MODES];
+    let n_modes = modes.len();
+    let maximise = match params.scheme {
+        SelectionScheme::Greedy => {
+            greedy_scores(proj, modes, greedy_scale, &mut scores);
+            true
+        }
+        SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
+            for (score, &m) in scores.iter_mut().zip(modes.modes()) {
+                let mut total = R::zero();
+                for u in m.vertices(params.v_lim) {
+                    let pb = proj.project(&u, params.horizon_steps);
+                    total += if params.scheme == SelectionScheme::Kl {
+                        pb.kl_bits(proj.p)
+                    } else {
+                        pb.entropy_bits()
+                    };
+                }
+                *score = total / R::lit(m.vertex_count() as f64);
+            }
+            params.scheme != SelectionScheme::Entropy
+        }
+        SelectionScheme::Heuristic => {
+            heuristic_scores(proj, params, modes, &mut scores);
+            true
+        }
+    };
+    let mode = choose(
+        scores.get(..n_modes).unwrap_or(&[]),
+        current,
+        maximise,
+        params.tie_tolerance,
+    );
+    ModeChoice { mode, scores }
+}
+
+fn greedy_scores<R: Real, K: Kinematics<R>>(
+    proj: &Projection<'_, R, K>,
+    modes: &ModeSet,
+    greedy_scale: &[[R; MAX_DIMS]; MAX_GOALS],
+    scores: &mut [R; MAX_MODES],
+) {
+    let (g_star, _) = proj.p.argmax();
+    let pose = proj.kinematics.pose(proj.state);
+    let Some(goal) = proj.goals.poses().get(g_star) else {
+        return;
+    };
+    let Ok(delta) = pose.delta_to(goal) else {
+        return;
+    };
+    let scale = greedy_scale
+        .get(g_star)
+        .copied()
+        .unwrap_or([R::one(); MAX_DIMS]);
+    for (score, &m) in scores.iter_mut().zip(modes.modes()) {
+        let mut s = R::zero();
+        for k in m.dims() {
+            let div = scale.get(k).copied().unwrap_or(R::one());
+            s += delta[k].r_abs() / div;
+        }
+        *score = s;
+    }
+}
+
+/// The heuristic of ref. [8] for one projected pair (`p1` at `t_b`, `p2` at
+/// `t_c`): `D = w Gamma Omega Lambda + (1 - w) Upsilon`.
+pub fn heuristic_metric<R: Real>(p1: &GoalDistribution<R>, p2: &GoalDistribution<R>, w: R) -> R {
+    let a = p1.probabilities();
+    let b = p2.probabilities();
+    let (top1, top2) = p1.top_two();
+    let gamma = top1;
+    let omega = top1 - top2;
+    let mut lambda = R::zero();
+    let mut upsilon = R::zero();
+    for i in 0..a.len() {
+        for j in (i + 1)..a.len() {
+            let (ai, aj) = (a.get(i).copied(), a.get(j).copied());
+            let (bi, bj) = (b.get(i).copied(), b.get(j).copied());
+            if let (Some(ai), Some(aj), Some(bi), Some(bj)) = (ai, aj, bi, bj) {
+                lambda += (ai - aj).r_abs();
+                upsilon += ((bi - ai) - (bj - aj)).r_abs();
+            }
+        }
+    }
+    w * gamma * omega * lambda + (R::one() - w) * upsilon
+}
+
+fn heuristic_scores<R: Real, K: Kinematics<R>>(
+    proj: &Projection<'_, R, K>,
+    params: &SelectionParams<R>,
+    modes: &ModeSet,
+    scores: &mut [R; MAX_MODES],
+) {
+    let mut per_dim = [R::zero(); MAX_DIMS];
+    for (k, d) in per_dim.iter_mut().enumerate().take(modes.n_dims()) {
+        for sign in [R::one(), -R::one()] {
+            let mut u = Command::<R>::zeros();
+            u[k] = sign * params.v_lim;
+            let (p1, p2) = proj.project_two(&u, params.horizon_steps, params.heuristic_long_steps);
+            *d += heuristic_metric(&p1, &p2, params.heuristic_weight);
+        }
+    }
+    for (score, &m) in scores.iter_mut().zip(modes.modes()) {
+        let mut s = R::zero();
+        for k in m.dims() {
+            s += per_dim.get(k).copied().unwrap_or(R::zero());
+        }
+        *score = s;
+    }
+}
+
+/// Whether `a` and `b` are equal within relative tolerance `tol`.
+#[inline]
+pub fn ties<R: Real>(a: R, b: R, tol: R) -> bool {
+    (a - b).r_abs() <= tol * a.r_abs().r_max(b.r_abs())
+}
+
+/// The tie rule (module docs). NaN scores never win; with no usable score
+/// the current mode is kept.
+pub fn choose<R: Real>(scores: &[R], current: usize, maximise: bool, tol: R) -> usize {
+    let better = |a: R, b: R| if maximise { a > b } else { a < b };
+    let mut best: Option<R> = None;
+    for &s in scores {
+        if s.r_is_nan() {
+            continue;
+        }
+        best = Some(match best {
+            Some(b) if !better(s, b) => b,
+            _ => s,
+        });
+    }
+    let Some(best) = best else {
+        return current;
+    };
+    if let Some(&c) = scores.get(current)
+        && ties(c, best, tol)
+    {
+        return current;
+    }
+    scores
+        .iter()
+        .position(|&s| ties(s, best, tol))
+        .unwrap_or(current)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ControlMode, PointRobot, Pose, Space};
+    use nalgebra::Vector2;
+
+    // Goals at (0.5, +-0.3) from a robot at the origin: both lie ahead along
+    // x, so motion along x says nothing about which one is meant, while motion
+    // along y separates them at once. Every information-theoretic scheme must
+    // pick mode [2]; GRD toward g* = goal 0 picks [1] (0.5 > 0.3).
+    fn scene() -> (GoalSet<f64>, Pose<f64>) {
+        let goals = GoalSet::new(&[
+            Pose::R2(Vector2::new(0.5, 0.3)),
+            Pose::R2(Vector2::new(0.5, -0.3)),
+        ])
+        .unwrap();
+        (goals, Pose::R2(Vector2::new(0.0, 0.0)))
+    }
+
+    fn pick(scheme: SelectionScheme, inference: Inference<f64>) -> ModeChoice<f64> {
+        let (goals, state) = scene();
+        let p = GoalDistribution::uniform(2).unwrap();
+        let proj = Projection {
+            kinematics: &PointRobot { space: Space::R2 },
+            goals: &goals,
+            inference: &inference,
+            dt: 0.1,
+            p: &p,
+            state: &state,
+        };
+        select_mode(
+            &proj,
+            &SelectionParams::paper(scheme),
+            &ModeSet::singles(2).unwrap(),
+            0,
+            &[[1.0; MAX_DIMS]; MAX_GOALS],
+        )
+    }
+
+    #[test]
+    fn information_schemes_pick_the_separating_axis() {
+        for inf in [
+            Inference::paper_dnf(),
+            Inference::paper_bayes(),
+            Inference::Directedness,
+        ] {
+            for scheme in [
+                SelectionScheme::Entropy,
+                SelectionScheme::Kl,
+                SelectionScheme::Heuristic,
+            ] {
+                let c = pick(scheme, inf);
+                assert_eq!(
+                    c.mode,
+                    1,
+                    "{scheme} with {inf:?}: scores {:?}",
+                    &c.scores[..2]
+                );
+            }
+            // The authors' argmax ENT prefers the uninformative axis.
+            assert_eq!(pick(SelectionScheme::EntropyArgmax, inf).mode, 0);
+        }
+    }
+
+    #[test]
+    fn x_axis_projection_keeps_uniform_entropy() {
+        // Moving along x keeps both goals symmetric: entropy stays at 1 bit
+        // and KL at 0 exactly (the update is symmetric in the two goals).
+        let c = pick(SelectionScheme::Entropy, Inference::paper_dnf());
+        assert!((c.scores[0] - 1.0).abs() < 1e-12);
+        let c = pick(SelectionScheme::Kl, Inference::paper_dnf());
+        assert!(c.scores[0].abs() < 1e-12);
+        assert!(c.scores[1] > 0.0);
+    }
+
+    #[test]
+    fn greedy_follows_the_largest_pull() {
+        let c = pick(SelectionScheme::Greedy, Inference::paper_dnf());
+        assert_eq!(c.mode, 0);
+        assert!((c.scores[0] - 0.5).abs() < 1e-15 && (c.scores[1] - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn greedy_on_a_three_mode_scene() {
+        // R3, goal at (0.1, -0.4, 0.2): modes {[1,2],[3]} pull 0.5 vs 0.2.
+        let goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, -0.4, 0.2))]).unwrap();
+        let state = Pose::R3(nalgebra::Vector3::zeros());
+        let p = GoalDistribution::uniform(1).unwrap();
+        let inf = Inference::paper_dnf();
+        let proj = Projection {
+            kinematics: &PointRobot { space: Space::R3 },
+            goals: &goals,
+            inference: &inf,
+            dt: 0.1,
+            p: &p,
+            state: &state,
+        };
+        let modes = ModeSet::new(
+            3,
+            &[
+                ControlMode::from_dims(&[0, 1]).unwrap(),
+                ControlMode::single(2).unwrap(),
+            ],
+        )
+        .unwrap();
+        let c = select_mode(
+            &proj,
+            &SelectionParams::paper(SelectionScheme::Greedy),
+            &modes,
+            1,
+            &[[1.0; MAX_DIMS]; MAX_GOALS],
+        );
+        assert_eq!(c.mode, 0);
+        assert!((c.scores[0] - 0.5_f64).abs() < 1e-15);
+    }
+
+    #[test]
+    fn tie_rule() {
+        // All equal: keep the current mode.
+        assert_eq!(choose(&[1.0, 1.0, 1.0], 2, true, 1e-3), 2);
+        // Within tolerance of the best: equal.
+        assert_eq!(choose(&[1.0, 1.0005, 0.5], 0, true, 1e-3), 0);
+        assert_eq!(choose(&[0.5, 1.0, 1.0005], 0, true, 1e-3), 1);
+        // Minimising.
+        assert_eq!(choose(&[0.5, 0.2, 0.9], 0, false, 1e-3), 1);
+        // NaN never wins; all NaN keeps the current mode.
+        assert_eq!(choose(&[f64::NAN, 0.1], 0, true, 1e-3), 1);
+        assert_eq!(choose(&[f64::NAN, f64::NAN], 1, true, 1e-3), 1);
+        // Both zero are equal.
+        assert!(ties(0.0, 0.0, 1e-3));
+    }
+
+    #[test]
+    fn heuristic_metric_hand_worked() {
+        // p1 = (0.6, 0.4), p2 = (0.8, 0.2): Gamma 0.6, Omega 0.2, Lambda 0.2,
+        // Upsilon |0.2 - (-0.2)| = 0.4; D = 0.5 * 0.024 + 0.5 * 0.4 = 0.212.
+        let p1 = GoalDistribution::<f64>::from_weights(&[0.6, 0.4]).unwrap();
+        let p2 = GoalDistribution::<f64>::from_weights(&[0.8, 0.2]).unwrap();
+        assert!((heuristic_metric(&p1, &p2, 0.5) - 0.212).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validate_rejects_bad_horizon() {
+        let mut s = SelectionParams::<f32>::paper(SelectionScheme::Kl);
+        s.heuristic_long_steps = 5;
+        assert_eq!(s.validate(), Err(SelectionError::BadHorizon));
+        s = SelectionParams::paper(SelectionScheme::Kl);
+        s.v_lim = -1.0;
+        assert_eq!(s.validate(), Err(SelectionError::BadSpeed));
+    }
+}
