@@ -32,6 +32,7 @@ impl core::error::Error for BlendError {}
 /// The potential-field autonomy toward a goal (SPEC §5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
+#[serde(deny_unknown_fields)]
 pub struct Autonomy<R: Real> {
     /// Repeller gain `mu`; `None` switches the repellers off (the paper's
     /// simulated autonomy, §V-B3).
@@ -111,6 +112,7 @@ pub fn cap_norm<R: Real>(u: &Command<R>, n_dims: usize, cap: R) -> Command<R> {
 /// `rho1 = 1.2 / n_g` is `rho1_ng = 1.2`), so one ramp serves any goal count.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
+#[serde(deny_unknown_fields)]
 pub struct AlphaRamp<R: Real> {
     /// `rho1 * n_g`.
     pub rho1_ng: R,

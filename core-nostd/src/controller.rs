@@ -4,7 +4,7 @@
 use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
 use crate::inference::{Evidence, InferenceError};
 use crate::pose::{Kinematics, PoseError};
-use crate::selection::{Projection, SelectionError, SelectionParams, select_mode};
+use crate::selection::{Projection, SelectionError, SelectionParams, SelectionScheme, select_mode};
 use crate::{
     Command, DistributionError, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS,
     ModeError, ModeSet, Real,
@@ -21,7 +21,9 @@ pub struct ControllerConfig<R: Real> {
     pub dt: R,
     /// Intent inference scheme.
     pub inference: Inference<R>,
-    /// Mode selection.
+    /// Mode-selection scheme.
+    pub scheme: SelectionScheme,
+    /// Mode-selection parameters.
     pub selection: SelectionParams<R>,
     /// Re-select the mode after every this many ticks (0: never).
     pub select_every: u16,
@@ -38,11 +40,12 @@ impl<R: Real> ControllerConfig<R> {
     /// The paper's point-robot configuration with the given schemes:
     /// `dt = 0.1 s`, selection every 4 ticks, attractor-only autonomy capped
     /// at 0.2, the paper's ramp, `v_lim = 0.2`.
-    pub fn paper(inference: Inference<R>, scheme: crate::SelectionScheme) -> Self {
+    pub fn paper(inference: Inference<R>, scheme: SelectionScheme) -> Self {
         Self {
             dt: R::lit(0.1),
             inference,
-            selection: SelectionParams::paper(scheme),
+            scheme,
+            selection: SelectionParams::paper(),
             select_every: 4,
             autonomy: Autonomy {
                 repeller_mu: None,
@@ -304,6 +307,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         };
         let choice = select_mode(
             &proj,
+            self.config.scheme,
             &self.config.selection,
             &self.modes,
             usize::from(self.mode),
@@ -361,7 +365,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{PointRobot, Pose, SelectionScheme, Space};
+    use crate::{PointRobot, Pose, Space};
     use nalgebra::Vector2;
 
     fn controller() -> (Controller<f64, PointRobot>, Pose<f64>) {

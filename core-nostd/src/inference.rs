@@ -114,6 +114,7 @@ pub enum Likelihood<R: Real> {
 /// Parameters of recursive Bayes (SPEC §3.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
+#[serde(deny_unknown_fields)]
 pub struct BayesParams<R: Real> {
     /// The user model.
     pub likelihood: Likelihood<R>,
@@ -126,6 +127,7 @@ pub struct BayesParams<R: Real> {
 /// `dp/dt = (1/tau)(-p + 1/n_g) + lambda sigma(xi)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
+#[serde(deny_unknown_fields)]
 pub struct DnfParams<R: Real> {
     /// Time scale (s) while the user commands motion.
     pub tau_moving: R,

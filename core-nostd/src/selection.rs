@@ -93,9 +93,8 @@ impl fmt::Display for SelectionScheme {
 /// Parameters of mode selection.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
+#[serde(deny_unknown_fields)]
 pub struct SelectionParams<R: Real> {
-    /// The scheme.
-    pub scheme: SelectionScheme,
     /// `v_lim`: the magnitude of each vertex component of `U^m` used in
     /// projection (m/s or rad/s).
     pub v_lim: R,
@@ -113,11 +112,10 @@ pub struct SelectionParams<R: Real> {
 }
 
 impl<R: Real> SelectionParams<R> {
-    /// The paper's values for `scheme`: `v_lim = 0.2`, 1 s and 2 s horizons at
-    /// 0.1 s, `w = 0.5`, tolerance `1e-3`, raw greedy pull.
-    pub fn paper(scheme: SelectionScheme) -> Self {
+    /// The paper's values: `v_lim = 0.2`, 1 s and 2 s horizons at 0.1 s,
+    /// `w = 0.5`, tolerance `1e-3`, raw greedy pull.
+    pub fn paper() -> Self {
         Self {
-            scheme,
             v_lim: R::lit(0.2),
             horizon_steps: 10,
             heuristic_long_steps: 20,
@@ -233,11 +231,12 @@ pub struct ModeChoice<R: Real> {
 /// let proj = Projection { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
 ///     inference: &inference, dt: 0.1, p: &p, state: &state };
 /// let modes = ModeSet::singles(2).unwrap();
-/// let kl = select_mode(&proj, &SelectionParams::paper(SelectionScheme::Kl), &modes, 0, &[[1.0; 6]; 8]);
+/// let kl = select_mode(&proj, SelectionScheme::Kl, &SelectionParams::paper(), &modes, 0, &[[1.0; 6]; 8]);
 /// assert_eq!(kl.mode, 1);
 /// ```
 pub fn select_mode<R: Real, K: Kinematics<R>>(
     proj: &Projection<'_, R, K>,
+    scheme: SelectionScheme,
     params: &SelectionParams<R>,
     modes: &ModeSet,
     current: usize,
@@ -245,7 +244,7 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
 ) -> ModeChoice<R> {
     let mut scores = [R::zero(); MAX_MODES];
     let n_modes = modes.len();
-    let maximise = match params.scheme {
+    let maximise = match scheme {
         SelectionScheme::Greedy => {
             greedy_scores(proj, modes, greedy_scale, &mut scores);
             true
@@ -255,7 +254,7 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
                 let mut total = R::zero();
                 for u in m.vertices(params.v_lim) {
                     let pb = proj.project(&u, params.horizon_steps);
-                    total += if params.scheme == SelectionScheme::Kl {
+                    total += if scheme == SelectionScheme::Kl {
                         pb.kl_bits(proj.p)
                     } else {
                         pb.entropy_bits()
@@ -263,7 +262,7 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
                 }
                 *score = total / R::lit(m.vertex_count() as f64);
             }
-            params.scheme != SelectionScheme::Entropy
+            scheme != SelectionScheme::Entropy
         }
         SelectionScheme::Heuristic => {
             heuristic_scores(proj, params, modes, &mut scores);
@@ -420,7 +419,8 @@ mod tests {
         };
         select_mode(
             &proj,
-            &SelectionParams::paper(scheme),
+            scheme,
+            &SelectionParams::paper(),
             &ModeSet::singles(2).unwrap(),
             0,
             &[[1.0; MAX_DIMS]; MAX_GOALS],
@@ -495,7 +495,8 @@ mod tests {
         .unwrap();
         let c = select_mode(
             &proj,
-            &SelectionParams::paper(SelectionScheme::Greedy),
+            SelectionScheme::Greedy,
+            &SelectionParams::paper(),
             &modes,
             1,
             &[[1.0; MAX_DIMS]; MAX_GOALS],
@@ -531,10 +532,10 @@ mod tests {
 
     #[test]
     fn validate_rejects_bad_horizon() {
-        let mut s = SelectionParams::<f32>::paper(SelectionScheme::Kl);
+        let mut s = SelectionParams::<f32>::paper();
         s.heuristic_long_steps = 5;
         assert_eq!(s.validate(), Err(SelectionError::BadHorizon));
-        s = SelectionParams::paper(SelectionScheme::Kl);
+        s = SelectionParams::paper();
         s.v_lim = -1.0;
         assert_eq!(s.validate(), Err(SelectionError::BadSpeed));
     }
