@@ -73,16 +73,12 @@ proptest! {
 
     #[test]
     fn distribution_constructors_are_total(w in prop::collection::vec(any_f64(), 0..12)) {
-        match GoalDistribution::from_weights(&w) {
-            Ok(p) => prop_assert!(sums_to_one(&p)),
-            Err(_) => {}
+        if let Ok(p) = GoalDistribution::from_weights(&w) {
+            prop_assert!(sums_to_one(&p));
         }
-        match GoalDistribution::from_weights_floored(&w, 1e-3) {
-            Ok(p) => {
-                prop_assert!(sums_to_one(&p));
-                let _ = (p.entropy_bits(), p.kl_bits(&p), p.argmax(), p.top_two());
-            }
-            Err(_) => {}
+        if let Ok(p) = GoalDistribution::from_weights_floored(&w, 1e-3) {
+            prop_assert!(sums_to_one(&p));
+            let _ = (p.entropy_bits(), p.kl_bits(&p), p.argmax(), p.top_two());
         }
     }
 

@@ -1,1 +1,281 @@
-fn main() {}
+//! `host-sim`: runs the paper's simulation studies on the intent-core
+//! library, computes statistics, draws figures and writes reports.
+
+mod config;
+mod output;
+mod plot;
+mod report;
+mod stats;
+mod study;
+mod world;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use config::{Preset, SpaceName, StudyConfig};
+use intent_core::SelectionScheme;
+use output::{Artifact, write_all};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "host-sim",
+    version,
+    about = "Intent-disambiguation simulation studies on the intent-core library"
+)]
+struct Cli {
+    /// Hide the progress bar.
+    #[arg(long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+struct StudyArgs {
+    /// Spaces to run (comma-separated).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    spaces: Option<Vec<SpaceName>>,
+    /// Trials per space.
+    #[arg(long)]
+    trials: Option<u32>,
+    /// Study seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// TOML file whose keys replace the preset's.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Parameter preset.
+    #[arg(long, value_enum, default_value = "paper")]
+    preset: Preset,
+    /// Output directory.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run the point-robot study (the default command).
+    Study(StudyArgs),
+    /// Run one trial with every scheme and draw it (the paper's Fig. 2).
+    Trial {
+        /// Space.
+        #[arg(long, value_enum, default_value = "r2")]
+        space: SpaceName,
+        /// Seed.
+        #[arg(long, default_value_t = 2018)]
+        seed: u64,
+        /// Trial index under that seed.
+        #[arg(long, default_value_t = 0)]
+        index: u32,
+        /// Parameter preset.
+        #[arg(long, value_enum, default_value = "paper")]
+        preset: Preset,
+        /// TOML overrides.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "results/trial")]
+        out: PathBuf,
+    },
+    /// Print a configuration.
+    Config {
+        /// Print the full default configuration as TOML.
+        #[arg(long)]
+        print_default: bool,
+        /// Preset to print.
+        #[arg(long, value_enum, default_value = "paper")]
+        preset: Preset,
+    },
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("host-sim: error: {}", config::one_line(&format!("{e:#}")));
+        std::process::exit(2);
+    }
+}
+
+fn load_config(preset: Preset, file: Option<&Path>) -> Result<StudyConfig> {
+    match file {
+        Some(p) => StudyConfig::from_toml_file(preset, p),
+        None => Ok(StudyConfig::preset(preset)),
+    }
+}
+
+fn run() -> Result<()> {
+    let cli = Cli::parse();
+    let command = cli.command.unwrap_or(Command::Study(StudyArgs {
+        spaces: None,
+        trials: None,
+        seed: None,
+        threads: None,
+        config: None,
+        preset: Preset::Paper,
+        out: PathBuf::from("results"),
+    }));
+    match command {
+        Command::Study(a) => study(a, cli.quiet),
+        Command::Trial {
+            space,
+            seed,
+            index,
+            preset,
+            config,
+            out,
+        } => {
+            let mut c = load_config(preset, config.as_deref())?;
+            c.seed = seed;
+            trial(&c, space, index, &out)
+        }
+        Command::Config {
+            print_default,
+            preset,
+        } => {
+            if !print_default {
+                bail!("nothing to do: pass --print-default");
+            }
+            print!("{}", StudyConfig::preset(preset).to_toml());
+            Ok(())
+        }
+    }
+}
+
+fn study(a: StudyArgs, quiet: bool) -> Result<()> {
+    let mut c = load_config(a.preset, a.config.as_deref())?;
+    if let Some(s) = a.spaces {
+        c.spaces = s;
+    }
+    if let Some(t) = a.trials {
+        c.trials = t;
+    }
+    if let Some(s) = a.seed {
+        c.seed = s;
+    }
+    c.validate()?;
+    if a.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    output::check_writable(&a.out)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
+    let t0 = Instant::now();
+    let rows = pool.install(|| study::run_study(&c, quiet))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let stats = study::analyse(&rows);
+    let mut artifacts = vec![
+        Artifact {
+            name: "trials.csv".into(),
+            bytes: output::csv_bytes(&rows)?,
+        },
+        Artifact {
+            name: "summary.json".into(),
+            bytes: serde_json::to_vec_pretty(&report::summary_json(&c, &stats))?,
+        },
+        Artifact {
+            name: "report.md".into(),
+            bytes: report::report_md(&c, &stats, seconds).into_bytes(),
+        },
+    ];
+    for (name, bytes) in plot::box_plots(&rows, &stats)? {
+        artifacts.push(Artifact { name, bytes });
+    }
+    let written = write_all(&a.out, &artifacts)?;
+    print!("{}", console_summary(&stats));
+    println!(
+        "{} trials x {} schemes in {:.2} s ({:.0} trial-schemes/s); wrote {} files to {}",
+        rows.len() / 4,
+        4,
+        seconds,
+        rows.len() as f64 / seconds,
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn console_summary(stats: &report::Stats) -> String {
+    let mut s = String::new();
+    s.push_str("space  metric            GRD    ENT    KL     HEU    (median)   KW p\n");
+    for (space, metrics) in stats {
+        for m in study::METRICS {
+            if let Some(ms) = metrics.get(m) {
+                s.push_str(&format!("{space:<6} {m:<17}"));
+                for sc in ["GRD", "ENT", "KL", "HEU"] {
+                    s.push_str(&format!(
+                        " {:>6.3}",
+                        ms.schemes.get(sc).map_or(f64::NAN, |x| x.median)
+                    ));
+                }
+                s.push_str(&format!("             {:.2e}\n", ms.kruskal_wallis.p));
+            }
+        }
+    }
+    s
+}
+
+fn trial(c: &StudyConfig, space: SpaceName, index: u32, out: &Path) -> Result<()> {
+    output::check_writable(out)?;
+    let setup = world::TrialSetup::draw(c, space.space(), index)?;
+    let outcomes: Vec<world::Outcome> = SelectionScheme::STUDY
+        .iter()
+        .map(|&s| world::run(c, &setup, s, true))
+        .collect::<Result<_>>()?;
+    let caption = format!(
+        "{} trial {} (seed {}): {} goals, {}, {}",
+        space.space(),
+        index,
+        c.seed,
+        setup.goals.len(),
+        setup.modes,
+        setup.inference.name()
+    );
+    let mut artifacts: Vec<Artifact> = plot::trial_plot(
+        setup.goals.poses(),
+        setup.intended,
+        &outcomes,
+        c.world.workspace,
+        &caption,
+    )?
+    .into_iter()
+    .map(|(name, bytes)| Artifact { name, bytes })
+    .collect();
+    let rows: Vec<serde_json::Value> = outcomes
+        .iter()
+        .map(|o| {
+            serde_json::json!({
+                "scheme": o.scheme.abbreviation(), "steps": o.steps, "reached": o.reached,
+                "onset": o.onset, "total_assistance": o.total_assistance, "accuracy": o.accuracy,
+                "path": o.path,
+            })
+        })
+        .collect();
+    artifacts.push(Artifact {
+        name: "trial.json".into(),
+        bytes: serde_json::to_vec_pretty(&serde_json::json!({
+            "space": space.space().name(), "seed": c.seed, "trial": index,
+            "intended_goal": setup.intended, "mode_set": setup.modes.to_string(),
+            "inference": setup.inference.name(), "outcomes": rows,
+        }))?,
+    });
+    write_all(out, &artifacts)?;
+    println!("{caption}");
+    for o in &outcomes {
+        println!(
+            "  {:<4} steps {:>3} reached {:<5} onset {:.3} assistance {:.3} accuracy {:.3}",
+            o.scheme.abbreviation(),
+            o.steps,
+            o.reached,
+            o.onset,
+            o.total_assistance,
+            o.accuracy
+        );
+    }
+    println!("wrote {}", out.display());
+    Ok(())
+}

@@ -1,0 +1,327 @@
+//! Figures: box plots as the paper's Figs 3-5 and a trajectory plot as its
+//! Fig 2, each as SVG and PNG. The PNG's text is rasterised from the font
+//! embedded in the binary, so it does not depend on the machine's fonts.
+
+use crate::study::{METRICS, MetricStats, TrialRow, metric};
+use crate::world::Outcome;
+use anyhow::{Result, anyhow};
+use intent_core::{Pose, SelectionScheme};
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use std::collections::BTreeMap;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register() {
+    REGISTER.call_once(|| {
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+const SCHEME_COLOURS: [RGBColor; 4] = [
+    RGBColor(0, 0, 0),
+    RGBColor(200, 30, 30),
+    RGBColor(30, 60, 200),
+    RGBColor(20, 140, 40),
+];
+
+fn stars(p: f64) -> &'static str {
+    if p < 0.001 {
+        "***"
+    } else if p < 0.01 {
+        "**"
+    } else if p < 0.05 {
+        "*"
+    } else {
+        ""
+    }
+}
+
+fn title(m: &str) -> &'static str {
+    match m {
+        "onset" => "Initial onset of assistance",
+        "total_assistance" => "Total amount of assistance",
+        _ => "Inference accuracy",
+    }
+}
+
+fn draw_boxes<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    metric_name: &str,
+    rows: &[TrialRow],
+    stats: &BTreeMap<&'static str, BTreeMap<&'static str, MetricStats>>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+    let spaces: Vec<&str> = stats.keys().copied().collect();
+    let order = ["r2", "r3", "se2", "se3"];
+    let spaces: Vec<&str> = order
+        .iter()
+        .copied()
+        .filter(|s| spaces.contains(s))
+        .collect();
+    let n = spaces.len() as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title(metric_name), ("sans-serif", 26))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(-0.5f64..(n * 5.0 - 0.5), 0.0f64..1.12)
+        .map_err(|e| anyhow!("{e}"))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc("fraction of trial")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    for (si, space) in spaces.iter().enumerate() {
+        let x0 = si as f64 * 5.0;
+        let label = match *space {
+            "r2" => "R2",
+            "r3" => "R3",
+            "se2" => "SE(2)",
+            _ => "SE(3)",
+        };
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.to_string(),
+                (x0 + 1.1, -0.06),
+                ("sans-serif", 18).into_font(),
+            )))
+            .map_err(|e| anyhow!("{e}"))?;
+        for (j, scheme) in SelectionScheme::STUDY.iter().enumerate() {
+            let name = scheme.abbreviation();
+            let mut v: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.space == *space && r.scheme == name)
+                .map(|r| metric(r, metric_name))
+                .collect();
+            if v.is_empty() {
+                continue;
+            }
+            v.sort_by(f64::total_cmp);
+            let s = crate::stats::summarise(&v);
+            let iqr = s.q3 - s.q1;
+            let lo = v
+                .iter()
+                .copied()
+                .find(|&x| x >= s.q1 - 1.5 * iqr)
+                .unwrap_or(s.q1);
+            let hi = v
+                .iter()
+                .rev()
+                .copied()
+                .find(|&x| x <= s.q3 + 1.5 * iqr)
+                .unwrap_or(s.q3);
+            let x = x0 + j as f64;
+            let c = SCHEME_COLOURS[j];
+            let style = ShapeStyle::from(&c).stroke_width(2);
+            chart
+                .draw_series([
+                    PathElement::new(vec![(x, lo), (x, s.q1)], style),
+                    PathElement::new(vec![(x, s.q3), (x, hi)], style),
+                    PathElement::new(vec![(x - 0.2, lo), (x + 0.2, lo)], style),
+                    PathElement::new(vec![(x - 0.2, hi), (x + 0.2, hi)], style),
+                    PathElement::new(
+                        vec![(x - 0.35, s.median), (x + 0.35, s.median)],
+                        style.stroke_width(3),
+                    ),
+                ])
+                .map_err(|e| anyhow!("{e}"))?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.35, s.q1), (x + 0.35, s.q3)],
+                    style,
+                )))
+                .map_err(|e| anyhow!("{e}"))?;
+            if j > 0
+                && let Some(p) = stats
+                    .get(space)
+                    .and_then(|m| m.get(metric_name))
+                    .and_then(|ms| ms.posthoc.iter().find(|p| p.a == "GRD" && p.b == name))
+            {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        stars(p.p).to_string(),
+                        (x - 0.3, 1.08),
+                        ("sans-serif", 18).into_font(),
+                    )))
+                    .map_err(|e| anyhow!("{e}"))?;
+            }
+        }
+    }
+    for (j, scheme) in SelectionScheme::STUDY.iter().enumerate() {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(0.0, 0.0), (0.0, 0.0)],
+                SCHEME_COLOURS[j].filled(),
+            )))
+            .map_err(|e| anyhow!("{e}"))?
+            .label(scheme.abbreviation())
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 14, y + 5)], SCHEME_COLOURS[j].filled())
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    root.present().map_err(|e| anyhow!("{e}"))?;
+    Ok(())
+}
+
+/// Encodes an RGB buffer as PNG in memory.
+fn png_bytes(w: u32, h: u32, buf: Vec<u8>) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(|e| anyhow!("png: {e}"))?;
+        wr.write_image_data(&buf).map_err(|e| anyhow!("png: {e}"))?;
+    }
+    Ok(out)
+}
+
+/// The three box-plot figures as (name, bytes) pairs, SVG and PNG.
+pub fn box_plots(
+    rows: &[TrialRow],
+    stats: &BTreeMap<&'static str, BTreeMap<&'static str, MetricStats>>,
+) -> Result<Vec<(String, Vec<u8>)>> {
+    register();
+    let (w, h) = (1000u32, 520u32);
+    let mut out = Vec::new();
+    for (i, m) in METRICS.iter().enumerate() {
+        let stem = format!("fig{}_{}", i + 3, m);
+        let mut svg = String::new();
+        draw_boxes(
+            SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
+            m,
+            rows,
+            stats,
+        )?;
+        out.push((format!("{stem}.svg"), svg.into_bytes()));
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        draw_boxes(
+            BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+            m,
+            rows,
+            stats,
+        )?;
+        out.push((format!("{stem}.png"), png_bytes(w, h, buf)?));
+    }
+    Ok(out)
+}
+
+fn draw_trial<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    goals: &[Pose<f64>],
+    intended: usize,
+    outcomes: &[Outcome],
+    half: f64,
+    caption: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+    let lim = half * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(36)
+        .y_label_area_size(48)
+        .build_cartesian_2d(-lim..lim, -lim..lim)
+        .map_err(|e| anyhow!("{e}"))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    for (j, o) in outcomes.iter().enumerate() {
+        let c = SCHEME_COLOURS[j % 4];
+        chart
+            .draw_series(LineSeries::new(
+                o.path.iter().map(|p| (p[0], p[1])),
+                c.stroke_width(2),
+            ))
+            .map_err(|e| anyhow!("{e}"))?
+            .label(o.scheme.abbreviation())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    for (i, g) in goals.iter().enumerate() {
+        let p = g.position3();
+        let colour = if i == intended { MAGENTA } else { BLACK };
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (p[0], p[1]),
+                7,
+                colour.filled(),
+            )))
+            .map_err(|e| anyhow!("{e}"))?;
+    }
+    if let Some(start) = outcomes.first().and_then(|o| o.path.first()) {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (start[0], start[1]),
+                7,
+                RED.filled(),
+            )))
+            .map_err(|e| anyhow!("{e}"))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    root.present().map_err(|e| anyhow!("{e}"))?;
+    Ok(())
+}
+
+/// The trajectory figure (SVG and PNG) of one trial.
+pub fn trial_plot(
+    goals: &[Pose<f64>],
+    intended: usize,
+    outcomes: &[Outcome],
+    half: f64,
+    caption: &str,
+) -> Result<Vec<(String, Vec<u8>)>> {
+    register();
+    let (w, h) = (640u32, 640u32);
+    let mut svg = String::new();
+    draw_trial(
+        SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
+        goals,
+        intended,
+        outcomes,
+        half,
+        caption,
+    )?;
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    draw_trial(
+        BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+        goals,
+        intended,
+        outcomes,
+        half,
+        caption,
+    )?;
+    Ok(vec![
+        ("fig2_trial.svg".into(), svg.into_bytes()),
+        ("fig2_trial.png".into(), png_bytes(w, h, buf)?),
+    ])
+}
