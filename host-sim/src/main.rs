@@ -1,19 +1,12 @@
 //! `host-sim`: runs the paper's simulation studies on the intent-core
 //! library, computes statistics, draws figures and writes reports.
 
-mod config;
-mod output;
-mod plot;
-mod report;
-mod stats;
-mod study;
-mod world;
-
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use config::{Preset, SpaceName, StudyConfig};
+use host_sim::config::{self, Preset, SpaceName, StudyConfig};
+use host_sim::output::{Artifact, write_all};
+use host_sim::{output, plot, report, study, world};
 use intent_core::SelectionScheme;
-use output::{Artifact, write_all};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -1,0 +1,168 @@
+//! End-to-end tests of the `host-sim` command line.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_host-sim"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("host-sim-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run_study(out: &PathBuf, threads: &str) -> std::process::Output {
+    bin()
+        .args([
+            "--quiet",
+            "study",
+            "--trials",
+            "12",
+            "--seed",
+            "7",
+            "--threads",
+            threads,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn trials_csv_is_byte_identical_for_any_thread_count() {
+    let (a, b) = (tmp("t1"), tmp("t2"));
+    let ra = run_study(&a, "1");
+    let rb = run_study(&b, "2");
+    assert!(
+        ra.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ra.stderr)
+    );
+    assert!(
+        rb.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rb.stderr)
+    );
+    let ca = std::fs::read(a.join("trials.csv")).unwrap();
+    let cb = std::fs::read(b.join("trials.csv")).unwrap();
+    assert_eq!(ca, cb);
+    let text = String::from_utf8(ca).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "space,trial,scheme,inference,n_goals,mode_set,intended_goal,steps,reached,onset,total_assistance,accuracy"
+    );
+    // 4 spaces x 12 trials x 4 schemes.
+    assert_eq!(lines.count(), 4 * 12 * 4);
+    for f in [
+        "summary.json",
+        "report.md",
+        "fig3_onset.svg",
+        "fig3_onset.png",
+        "fig5_accuracy.png",
+    ] {
+        assert!(a.join(f).exists(), "{f} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    let posthoc = &summary["spaces"]["r2"]["accuracy"]["posthoc"];
+    assert_eq!(posthoc.as_array().unwrap().len(), 6);
+    assert_eq!(summary["seed"], 7);
+    for d in [a, b] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = tmp("bad");
+    let o = bin().args(args).arg("--out").arg(&out).output().unwrap();
+    assert!(!o.status.success(), "{args:?} succeeded");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(
+        !out.join("trials.csv").exists(),
+        "{args:?} wrote a results file"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn bad_input_gets_one_clear_line_and_writes_nothing() {
+    fails_with(&["study", "--spaces", "r4"], "r4");
+    fails_with(&["study", "--trials", "0"], "trials must be at least 1");
+    let cfg = std::env::temp_dir().join(format!("host-sim-bad-{}.toml", std::process::id()));
+    std::fs::write(&cfg, "[world]\nno_such_key = 1\n").unwrap();
+    fails_with(&["study", "--config", cfg.to_str().unwrap()], "no_such_key");
+    std::fs::write(&cfg, "[controller.ramp]\nrho1_ng = 1.5\nrho2_ng = 1.2\n").unwrap();
+    fails_with(&["study", "--config", cfg.to_str().unwrap()], "rho1 < rho2");
+    std::fs::write(&cfg, "[world.mode_sets]\nr3 = [[[1, 2]]]\n").unwrap();
+    fails_with(
+        &["study", "--config", cfg.to_str().unwrap()],
+        "does not cover",
+    );
+    let _ = std::fs::remove_file(cfg);
+}
+
+#[test]
+fn unwritable_output_is_named() {
+    // A path below a regular file can never be created.
+    let file = std::env::temp_dir().join(format!("host-sim-file-{}", std::process::id()));
+    std::fs::write(&file, b"x").unwrap();
+    let o = bin()
+        .args(["--quiet", "study", "--trials", "1", "--out"])
+        .arg(file.join("sub"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("cannot create output directory"), "{err}");
+    let _ = std::fs::remove_file(file);
+}
+
+#[test]
+fn default_config_prints_and_reads_back() {
+    let o = bin().args(["config", "--print-default"]).output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("trials = 5000"));
+    let cfg = std::env::temp_dir().join(format!("host-sim-default-{}.toml", std::process::id()));
+    std::fs::write(&cfg, text.replace("trials = 5000", "trials = 2")).unwrap();
+    let out = tmp("cfg");
+    let o = bin()
+        .args([
+            "--quiet",
+            "study",
+            "--spaces",
+            "r2",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 4);
+    let _ = std::fs::remove_dir_all(out);
+    let _ = std::fs::remove_file(cfg);
+}
+
+#[test]
+fn trial_command_draws_fig2() {
+    let out = tmp("trial");
+    let o = bin()
+        .args(["trial", "--space", "r2", "--seed", "3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["fig2_trial.svg", "fig2_trial.png", "trial.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(out);
+}
