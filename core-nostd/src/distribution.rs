@@ -65,7 +65,7 @@ struct DistributionWire<R: Real> {
 impl<R: Real> TryFrom<DistributionWire<R>> for GoalDistribution<R> {
     type Error = DistributionError;
     fn try_from(w: DistributionWire<R>) -> Result<Self, Self::Error> {
-        Self::from_weights(&w.p)
+        Self::from_probabilities(&w.p)
     }
 }
 
@@ -114,6 +114,35 @@ impl<R: Real> GoalDistribution<R> {
     /// ```
     pub fn from_weights(weights: &[R]) -> Result<Self, DistributionError> {
         Self::from_weights_floored(weights, R::zero())
+    }
+
+    /// Takes probabilities that already sum to one (within `1e-4`) bit for
+    /// bit, so that a distribution survives a round trip through the wire
+    /// unchanged; anything else is normalised as by
+    /// [`from_weights`](Self::from_weights).
+    ///
+    /// ```
+    /// use intent_core::GoalDistribution;
+    /// let p = GoalDistribution::<f32>::from_probabilities(&[0.1, 0.9]).unwrap();
+    /// assert_eq!(p.probabilities(), &[0.1, 0.9]);
+    /// ```
+    pub fn from_probabilities(p: &[R]) -> Result<Self, DistributionError> {
+        let checked = Self::from_weights(p)?;
+        let mut sum = R::zero();
+        for &x in p {
+            sum += x;
+        }
+        if (sum - R::one()).r_abs() > R::lit(1e-4) {
+            return Ok(checked);
+        }
+        let mut out = [R::zero(); MAX_GOALS];
+        for (dst, &x) in out.iter_mut().zip(p) {
+            *dst = x;
+        }
+        Ok(Self {
+            p: out,
+            len: checked.len,
+        })
     }
 
     /// Normalises weights, then raises every probability below `floor` to

@@ -115,6 +115,7 @@ pub mod pose;
 pub mod real;
 pub mod rotation;
 pub mod selection;
+pub mod trace;
 
 pub use blend::{AlphaRamp, Autonomy, BlendError};
 pub use controller::{ConfigError, Controller, ControllerConfig, TickError, TickOutput};

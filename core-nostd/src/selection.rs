@@ -6,7 +6,7 @@
 //! | [`SelectionScheme::Entropy`] | mean over `Vert(U^m)` of `ENT(p(t_b; u_h))` | argmin |
 //! | [`SelectionScheme::EntropyArgmax`] | the same | argmax (the authors' code) |
 //! | [`SelectionScheme::Kl`] | mean over `Vert(U^m)` of `KL(p(t_b; u_h) \|\| p(t_a))` | argmax |
-//! | [`SelectionScheme::Heuristic`] | `sum_{k in m} D_k`, `D_k = D_k+ + D_k-` (ref. [8]) | argmax |
+//! | [`SelectionScheme::Heuristic`] | `sum_{k in m} D_k`, `D_k = D_k+ + D_k-` (ref. \[8\]) | argmax |
 //! | [`SelectionScheme::Greedy`] | `sum_{k in m} \|x_g*,k - x_r,k\|` (optionally normalised) | argmax |
 //!
 //! Ties: two scores are equal when they differ by at most
@@ -100,7 +100,7 @@ pub struct SelectionParams<R: Real> {
     pub v_lim: R,
     /// `t_b - t_a` in control periods (10 at dt = 0.1 s is the paper's 1 s).
     pub horizon_steps: u16,
-    /// HEU's `t_c - t_a` in control periods (2 s in ref. [8]).
+    /// HEU's `t_c - t_a` in control periods (2 s in ref. \[8\]).
     pub heuristic_long_steps: u16,
     /// HEU's weight `w`.
     pub heuristic_weight: R,
@@ -306,7 +306,7 @@ fn greedy_scores<R: Real, K: Kinematics<R>>(
     }
 }
 
-/// The heuristic of ref. [8] for one projected pair (`p1` at `t_b`, `p2` at
+/// The heuristic of ref. \[8\] for one projected pair (`p1` at `t_b`, `p2` at
 /// `t_c`): `D = w Gamma Omega Lambda + (1 - w) Upsilon`.
 pub fn heuristic_metric<R: Real>(p1: &GoalDistribution<R>, p2: &GoalDistribution<R>, w: R) -> R {
     let a = p1.probabilities();

@@ -4,6 +4,7 @@
 //! world around it.
 
 pub mod config;
+pub mod golden;
 pub mod output;
 pub mod plot;
 pub mod report;

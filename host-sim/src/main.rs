@@ -74,6 +74,18 @@ enum Command {
         #[arg(long, default_value = "results/trial")]
         out: PathBuf,
     },
+    /// Record golden traces (f32 controller runs) for the firmware to replay.
+    Golden {
+        /// Ticks per run.
+        #[arg(long, default_value_t = 12)]
+        ticks: u16,
+        /// Seed of the recorded trials.
+        #[arg(long, default_value_t = 2018)]
+        seed: u64,
+        /// Output directory (the file is golden_f32.bin).
+        #[arg(long, default_value = "target/golden")]
+        out: PathBuf,
+    },
     /// Print a configuration.
     Config {
         /// Print the full default configuration as TOML.
@@ -123,6 +135,25 @@ fn run() -> Result<()> {
             let mut c = load_config(preset, config.as_deref())?;
             c.seed = seed;
             trial(&c, space, index, &out)
+        }
+        Command::Golden { ticks, seed, out } => {
+            if ticks == 0 {
+                bail!("--ticks must be at least 1");
+            }
+            let (bytes, runs, total) = host_sim::golden::record(ticks, seed)?;
+            let n = bytes.len();
+            write_all(
+                &out,
+                &[Artifact {
+                    name: "golden_f32.bin".into(),
+                    bytes,
+                }],
+            )?;
+            println!(
+                "golden: {runs} runs, {total} ticks, {n} bytes -> {}",
+                out.join("golden_f32.bin").display()
+            );
+            Ok(())
         }
         Command::Config {
             print_default,

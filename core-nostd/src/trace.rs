@@ -1,0 +1,165 @@
+//! Golden traces: a whole controller run, recorded as its inputs and outputs,
+//! so another build of the core (another target, another compiler) can replay
+//! it and prove it computes the same bits (SPEC §8).
+//!
+//! Wire format: a sequence of COBS-framed postcard messages (each frame ends
+//! in a zero byte), each a [`CheckedFrame`]: the frame and the CRC-32 of its
+//! postcard encoding. A trace is one [`TraceHeader`] frame, then one
+//! [`TraceTick`] frame per tick, then one [`TraceEnd`] frame. A corrupt or
+//! truncated frame fails to decode or fails its check; the replayer reports
+//! it and stops.
+
+use crate::{Command, ControllerConfig, GoalSet, ModeSet, Pose, Real, Space, TickOutput};
+use serde::{Deserialize, Serialize};
+
+/// The start of one recorded run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct TraceHeader<R: Real> {
+    /// Identifies the run in reports.
+    pub id: u16,
+    /// The point robot's space.
+    pub space: Space,
+    /// The controller's configuration.
+    pub config: ControllerConfig<R>,
+    /// Goals.
+    pub goals: GoalSet<R>,
+    /// Mode set.
+    pub modes: ModeSet,
+    /// Initial mode.
+    pub initial_mode: u8,
+    /// Start state.
+    pub start: Pose<R>,
+    /// Ticks that follow.
+    pub ticks: u16,
+}
+
+/// One recorded tick: the inputs and the output the recording build computed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct TraceTick<R: Real> {
+    /// The user's command.
+    pub user: Command<R>,
+    /// The robot state.
+    pub state: Pose<R>,
+    /// What the controller returned.
+    pub output: TickOutput<R>,
+}
+
+/// The end of the whole trace file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TraceEnd {
+    /// Number of runs in the file.
+    pub runs: u16,
+    /// Total ticks in the file.
+    pub ticks: u32,
+}
+
+/// A frame of a trace file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub enum TraceFrame<R: Real> {
+    /// Start of a run.
+    Header(TraceHeader<R>),
+    /// One tick of the current run.
+    Tick(TraceTick<R>),
+    /// End of the file.
+    End(TraceEnd),
+}
+
+/// The first field in which two tick outputs differ, comparing floats by
+/// their bits and NaN as a class (NaN payloads differ between x86 and ARM).
+pub fn first_difference<R: Real>(a: &TickOutput<R>, b: &TickOutput<R>) -> Option<&'static str> {
+    let same = |x: R, y: R| (x.r_is_nan() && y.r_is_nan()) || x.to_bits64() == y.to_bits64();
+    if !a
+        .command
+        .iter()
+        .zip(b.command.iter())
+        .all(|(&x, &y)| same(x, y))
+    {
+        return Some("command");
+    }
+    if a.mode != b.mode || a.mode_changed != b.mode_changed {
+        return Some("mode");
+    }
+    if a.goal != b.goal {
+        return Some("goal");
+    }
+    if !same(a.alpha, b.alpha) {
+        return Some("alpha");
+    }
+    let (pa, pb) = (
+        a.distribution.probabilities(),
+        b.distribution.probabilities(),
+    );
+    if pa.len() != pb.len() || !pa.iter().zip(pb).all(|(&x, &y)| same(x, y)) {
+        return Some("distribution");
+    }
+    None
+}
+
+/// A frame with the CRC-32 (IEEE 802.3) of its postcard encoding.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub struct CheckedFrame<R: Real> {
+    /// The frame.
+    pub frame: TraceFrame<R>,
+    /// `crc32(postcard(frame))`.
+    pub crc: u32,
+}
+
+/// Why a frame was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrameError {
+    /// COBS or postcard decoding failed (corrupt or truncated).
+    Decode,
+    /// The frame decoded but its CRC does not match.
+    Checksum,
+    /// The scratch buffer is too small for the frame.
+    TooLarge,
+}
+
+impl core::fmt::Display for FrameError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Decode => "a trace frame is corrupt or truncated",
+            Self::Checksum => "a trace frame fails its CRC check",
+            Self::TooLarge => "a trace frame is larger than the decode buffer",
+        })
+    }
+}
+
+impl core::error::Error for FrameError {}
+
+/// CRC-32 (IEEE 802.3, reflected, polynomial `0xEDB88320`), bitwise: no
+/// table, so no flash spent on one.
+///
+/// ```
+/// assert_eq!(intent_core::trace::crc32(b"123456789"), 0xCBF4_3926);
+/// ```
+pub fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            let mask = (crc & 1).wrapping_neg();
+            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+        }
+    }
+    !crc
+}
+
+/// Decodes one COBS frame (ending in its zero byte) in place in `frame`, and
+/// checks its CRC using `scratch` to re-encode it.
+pub fn decode_frame<R: Real>(
+    frame: &mut [u8],
+    scratch: &mut [u8],
+) -> Result<TraceFrame<R>, FrameError> {
+    let checked: CheckedFrame<R> =
+        postcard::from_bytes_cobs(frame).map_err(|_| FrameError::Decode)?;
+    let bytes = postcard::to_slice(&checked.frame, scratch).map_err(|_| FrameError::TooLarge)?;
+    if crc32(bytes) != checked.crc {
+        return Err(FrameError::Checksum);
+    }
+    Ok(checked.frame)
+}

@@ -1,0 +1,35 @@
+//! On Cortex-M: put `memory.x` on the linker path, link with cortex-m-rt's
+//! `link.x`, and embed the golden trace named by `GOLDEN_TRACE` (default
+//! `target/golden/golden_f32.bin`, made by `host-sim golden`).
+
+use std::path::PathBuf;
+
+fn main() {
+    let target_os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
+    println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-env-changed=GOLDEN_TRACE");
+    if target_os != "none" {
+        return;
+    }
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    std::fs::copy("memory.x", out.join("memory.x")).expect("memory.x is in the crate");
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rustc-link-arg-bins=-Tlink.x");
+    let trace = std::env::var("GOLDEN_TRACE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"))
+                .join("../target/golden/golden_f32.bin")
+        });
+    if !trace.exists() {
+        panic!(
+            "no golden trace at {}: run `cargo run --release -p host-sim -- golden` first, or set GOLDEN_TRACE",
+            trace.display()
+        );
+    }
+    println!("cargo:rerun-if-changed={}", trace.display());
+    println!(
+        "cargo:rustc-env=GOLDEN_TRACE_PATH={}",
+        trace.canonicalize().expect("exists").display()
+    );
+}

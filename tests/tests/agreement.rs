@@ -1,0 +1,48 @@
+//! The golden-trace path end to end on the host: the study's recorder writes
+//! f32 controller runs, the firmware's replayer (the same code the Cortex-M
+//! build runs) recomputes them and must agree bit for bit; corrupt traces are
+//! rejected, never accepted.
+
+use replay::{Verdict, replay};
+
+fn trace() -> (Vec<u8>, u16, u32) {
+    host_sim::golden::record(4, 11).expect("recording works")
+}
+
+#[test]
+fn host_replay_agrees_bit_for_bit() {
+    let (bytes, runs, ticks) = trace();
+    // 4 spaces x 3 inference schemes x 5 selection schemes, 4 ticks each.
+    assert_eq!((runs, ticks), (60, 240));
+    let mut scratch = [0u8; 1024];
+    assert_eq!(replay(&bytes, &mut scratch), Verdict::Pass { runs, ticks });
+}
+
+#[test]
+fn truncated_trace_is_corrupt() {
+    let (bytes, _, _) = trace();
+    let mut scratch = [0u8; 1024];
+    let cut = &bytes[..bytes.len() - 3];
+    assert!(matches!(replay(cut, &mut scratch), Verdict::Corrupt { .. }));
+}
+
+#[test]
+fn flipped_bytes_never_pass() {
+    let (bytes, _, _) = trace();
+    let mut scratch = [0u8; 1024];
+    // Flip one bit at many places: the replay must never report Pass.
+    for at in (0..bytes.len()).step_by(97) {
+        let mut b = bytes.clone();
+        b[at] ^= 0x10;
+        let v = replay(&b, &mut scratch);
+        assert!(
+            !matches!(v, Verdict::Pass { .. }),
+            "flip at {at} passed: {v:?}"
+        );
+    }
+}
+
+#[test]
+fn recording_is_deterministic() {
+    assert_eq!(trace().0, trace().0);
+}
