@@ -86,6 +86,15 @@ enum Command {
         #[arg(long, default_value = "target/golden")]
         out: PathBuf,
     },
+    /// Measure trials per second for each space and scheme.
+    Bench {
+        /// Trials per space.
+        #[arg(long, default_value_t = 500)]
+        trials: u32,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Print a configuration.
     Config {
         /// Print the full default configuration as TOML.
@@ -155,6 +164,7 @@ fn run() -> Result<()> {
             );
             Ok(())
         }
+        Command::Bench { trials, threads } => bench(trials, threads),
         Command::Config {
             print_default,
             preset,
@@ -301,5 +311,51 @@ fn trial(c: &StudyConfig, space: SpaceName, index: u32, out: &Path) -> Result<()
         );
     }
     println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
+    use rayon::prelude::*;
+    if trials == 0 {
+        bail!("--trials must be at least 1");
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
+    let c = StudyConfig::preset(Preset::Paper);
+    println!(
+        "{} threads, {trials} trials per space and scheme (paper preset)",
+        pool.current_num_threads()
+    );
+    println!("space  scheme  trials/s   ms/trial");
+    let mut total = 0.0;
+    for space in intent_core::Space::ALL {
+        let setups: Vec<world::TrialSetup> = (0..trials)
+            .map(|i| world::TrialSetup::draw(&c, space, i))
+            .collect::<Result<_>>()?;
+        for scheme in SelectionScheme::STUDY {
+            let t0 = Instant::now();
+            pool.install(|| {
+                setups
+                    .par_iter()
+                    .map(|s| world::run(&c, s, scheme, false).map(|_| ()))
+                    .collect::<Result<Vec<()>>>()
+            })?;
+            let dt = t0.elapsed().as_secs_f64();
+            total += dt;
+            println!(
+                "{:<6} {:<6} {:>9.0} {:>10.3}",
+                space.name(),
+                scheme.abbreviation(),
+                f64::from(trials) / dt,
+                1000.0 * dt / f64::from(trials)
+            );
+        }
+    }
+    println!(
+        "projected default study (5000 trials x 4 spaces x 4 schemes): {:.1} s",
+        total * 5000.0 / f64::from(trials)
+    );
     Ok(())
 }
