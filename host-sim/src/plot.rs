@@ -193,32 +193,41 @@ fn png_bytes(w: u32, h: u32, buf: Vec<u8>) -> Result<Vec<u8>> {
     Ok(out)
 }
 
+/// Draws one figure twice, once on each backend, and returns
+/// `(stem.svg, stem.png)` artifacts. A macro because the drawing functions
+/// are generic over the backend, which a closure cannot be.
+macro_rules! svg_and_png {
+    ($stem:expr, ($w:expr, $h:expr), |$area:ident| $draw:expr) => {{
+        let (w, h): (u32, u32) = ($w, $h);
+        let mut svg = String::new();
+        {
+            let $area = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+            $draw?;
+        }
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let $area = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            $draw?;
+        }
+        [
+            (format!("{}.svg", $stem), svg.into_bytes()),
+            (format!("{}.png", $stem), png_bytes(w, h, buf)?),
+        ]
+    }};
+}
+
 /// The three box-plot figures as (name, bytes) pairs, SVG and PNG.
 pub fn box_plots(
     rows: &[TrialRow],
     stats: &BTreeMap<&'static str, BTreeMap<&'static str, MetricStats>>,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     register();
-    let (w, h) = (1000u32, 520u32);
     let mut out = Vec::new();
     for (i, m) in METRICS.iter().enumerate() {
         let stem = format!("fig{}_{}", i + 3, m);
-        let mut svg = String::new();
-        draw_boxes(
-            SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
-            m,
-            rows,
-            stats,
-        )?;
-        out.push((format!("{stem}.svg"), svg.into_bytes()));
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        draw_boxes(
-            BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
-            m,
-            rows,
-            stats,
-        )?;
-        out.push((format!("{stem}.png"), png_bytes(w, h, buf)?));
+        out.extend(svg_and_png!(stem, (1000, 520), |area| draw_boxes(
+            area, m, rows, stats
+        )));
     }
     Ok(out)
 }
@@ -301,27 +310,8 @@ pub fn trial_plot(
     caption: &str,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     register();
-    let (w, h) = (640u32, 640u32);
-    let mut svg = String::new();
-    draw_trial(
-        SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(),
-        goals,
-        intended,
-        outcomes,
-        half,
-        caption,
-    )?;
-    let mut buf = vec![0u8; (w * h * 3) as usize];
-    draw_trial(
-        BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
-        goals,
-        intended,
-        outcomes,
-        half,
-        caption,
-    )?;
-    Ok(vec![
-        ("fig2_trial.svg".into(), svg.into_bytes()),
-        ("fig2_trial.png".into(), png_bytes(w, h, buf)?),
-    ])
+    Ok(svg_and_png!("fig2_trial", (640, 640), |area| draw_trial(
+        area, goals, intended, outcomes, half, caption
+    ))
+    .into())
 }
