@@ -106,6 +106,7 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod arm;
 pub mod blend;
 pub mod controller;
 pub mod distribution;

@@ -24,6 +24,8 @@ pub enum PoseError {
     NoGoals,
     /// More goals than [`MAX_GOALS`].
     TooManyGoals,
+    /// A joint is outside its position limits.
+    OutOfLimits,
     /// An SE(3) rotation matrix is not orthonormal with determinant +1
     /// (tolerance `1e-3` on every entry of `R R^T - I`).
     NotARotation,
@@ -37,6 +39,7 @@ impl fmt::Display for PoseError {
             Self::NoGoals => "the goal set is empty",
             Self::TooManyGoals => "more goals than the core's capacity (8)",
             Self::NotARotation => "an SE(3) orientation is not a rotation matrix",
+            Self::OutOfLimits => "a joint is outside its position limits",
         })
     }
 }

@@ -86,6 +86,12 @@ enum Command {
         #[arg(long, default_value = "target/golden")]
         out: PathBuf,
     },
+    /// Forward kinematics of the Kinova MICO: prints the end-effector pose as JSON.
+    Fk {
+        /// Six joint angles in degrees (driver convention), comma-separated.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        deg: Vec<f64>,
+    },
     /// Measure trials per second for each space and scheme.
     Bench {
         /// Trials per space.
@@ -165,6 +171,7 @@ fn run() -> Result<()> {
             Ok(())
         }
         Command::Bench { trials, threads } => bench(trials, threads),
+        Command::Fk { deg } => fk(&deg),
         Command::Config {
             print_default,
             preset,
@@ -357,5 +364,20 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
         "projected default study (5000 trials x 4 spaces x 4 schemes): {:.1} s",
         total * 5000.0 / f64::from(trials)
     );
+    Ok(())
+}
+
+fn fk(deg: &[f64]) -> Result<()> {
+    if deg.len() != 6 {
+        bail!("--deg needs exactly 6 joint angles in degrees, got {}", deg.len());
+    }
+    if let Some(bad) = deg.iter().find(|d| !d.is_finite()) {
+        bail!("--deg: joint angle {bad} is not a finite number");
+    }
+    let arm = intent_core::arm::mico::<f64>();
+    let q = intent_core::arm::Joints::<f64, 6>::from_iterator(deg.iter().map(|d| d.to_radians()));
+    let (p, r) = arm.forward(&q);
+    let rows: Vec<[f64; 3]> = (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect();
+    println!("{}", serde_json::json!({"position": [p[0], p[1], p[2]], "rotation": rows}));
     Ok(())
 }
