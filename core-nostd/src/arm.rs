@@ -64,7 +64,9 @@ impl fmt::Display for ArmError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Self::NonFinite => "an arm parameter is NaN or infinite",
-            Self::BadLimits => "arm limits need positive speeds and damping, signs of +-1 and min < max",
+            Self::BadLimits => {
+                "arm limits need positive speeds and damping, signs of +-1 and min < max"
+            }
         })
     }
 }
@@ -107,7 +109,8 @@ mod serde_arrays {
         d: D,
     ) -> Result<[T; N], D::Error> {
         let v: heapless::Vec<T, N> = heapless::Vec::deserialize(d)?;
-        v.into_array().map_err(|_| D::Error::custom("wrong number of joints"))
+        v.into_array()
+            .map_err(|_| D::Error::custom("wrong number of joints"))
     }
 }
 
@@ -147,7 +150,11 @@ pub fn mico<R: Real>() -> Arm<R, 6> {
         offset: R::lit(offset),
         sign: R::lit(sign),
     };
-    let free = |speed: f64| JointLimits { min: None, max: None, speed: deg(speed) };
+    let free = |speed: f64| JointLimits {
+        min: None,
+        max: None,
+        speed: deg(speed),
+    };
     let bounded = |lo: f64, hi: f64, speed: f64| JointLimits {
         min: Some(deg(lo)),
         max: Some(deg(hi)),
@@ -177,7 +184,13 @@ pub fn mico<R: Real>() -> Arm<R, 6> {
 impl<R: Real, const N: usize> Arm<R, N> {
     /// Checks every parameter.
     pub fn check(&self) -> Result<(), ArmError> {
-        let fin = |x: R| if x.r_is_finite() { Ok(()) } else { Err(ArmError::NonFinite) };
+        let fin = |x: R| {
+            if x.r_is_finite() {
+                Ok(())
+            } else {
+                Err(ArmError::NonFinite)
+            }
+        };
         for l in &self.links {
             for x in [l.alpha, l.a, l.d, l.offset, l.sign] {
                 fin(x)?;
@@ -209,7 +222,7 @@ impl<R: Real, const N: usize> Arm<R, N> {
 
     /// The origin and z axis of every frame, base frame first
     /// (`N + 1` entries), and the tip rotation.
-    fn frames(&self, q: &Joints<R, N>) -> ([Vector3<R>; 2], [[Vector3<R>; 2]; N], Matrix3<R>) {
+    fn frames(&self, q: &Joints<R, N>) -> (Frame<R>, [Frame<R>; N], Matrix3<R>) {
         let mut rot = Matrix3::<R>::identity();
         let mut org = Vector3::<R>::zeros();
         let base = [org, Vector3::new(R::zero(), R::zero(), R::one())];
@@ -219,7 +232,17 @@ impl<R: Real, const N: usize> Arm<R, N> {
             let (st, ct) = (theta.r_sin(), theta.r_cos());
             let (sa, ca) = (l.alpha.r_sin(), l.alpha.r_cos());
             // Link transform rotation and translation in the previous frame.
-            let lr = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, R::zero(), sa, ca);
+            let lr = Matrix3::new(
+                ct,
+                -st * ca,
+                st * sa,
+                st,
+                ct * ca,
+                -ct * sa,
+                R::zero(),
+                sa,
+                ca,
+            );
             let lt = Vector3::new(l.a * ct, l.a * st, l.d);
             org += mat_vec(&rot, &lt);
             rot = crate::rotation::mul3(&rot, &lr);
@@ -322,6 +345,9 @@ impl<R: Real, const N: usize> Arm<R, N> {
     }
 }
 
+/// A frame's origin and z axis.
+type Frame<R> = [Vector3<R>; 2];
+
 fn mat_vec<R: Real>(m: &Matrix3<R>, v: &Vector3<R>) -> Vector3<R> {
     Vector3::new(
         m[(0, 0)] * v[0] + m[(0, 1)] * v[1] + m[(0, 2)] * v[2],
@@ -332,13 +358,15 @@ fn mat_vec<R: Real>(m: &Matrix3<R>, v: &Vector3<R>) -> Vector3<R> {
 
 /// Solves `A x = b` for symmetric positive definite `A` (overwritten by its
 /// Cholesky factor). `None` when `A` is not positive definite or not finite.
+// Index loops read as the textbook algorithm does.
+#[allow(clippy::needless_range_loop)]
 fn cholesky_solve<R: Real>(a: &mut [[R; 6]; 6], mut b: [R; 6]) -> Option<[R; 6]> {
     for j in 0..6 {
         let mut d = a[j][j];
         for k in 0..j {
             d -= a[j][k] * a[j][k];
         }
-        if !(d > R::zero()) || !d.r_is_finite() {
+        if d.r_is_nan() || d <= R::zero() || !d.r_is_finite() {
             return None;
         }
         let d = d.r_sqrt();
@@ -468,7 +496,10 @@ mod tests {
         let qd = arm.joint_rates(&q0, &u);
         let achieved = arm.jacobian(&q0) * qd;
         for k in 0..6 {
-            assert!((achieved[k] - u[k]).abs() < 0.02 * 0.05 + 1e-3, "k {k}: {achieved}");
+            assert!(
+                (achieved[k] - u[k]).abs() < 0.02 * 0.05 + 1e-3,
+                "k {k}: {achieved}"
+            );
         }
     }
 

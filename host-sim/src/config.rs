@@ -466,7 +466,7 @@ impl StudyConfig {
 /// Deep-merges `overlay` into `base`: tables merge key by key, anything else
 /// replaces. Tagged enums (a table with `kind`) replace whole, so switching
 /// variant never leaves the old variant's fields behind.
-fn merge(base: &mut toml::Table, overlay: toml::Table) {
+pub fn merge(base: &mut toml::Table, overlay: toml::Table) {
     for (k, v) in overlay {
         match (base.get_mut(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {

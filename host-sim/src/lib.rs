@@ -3,6 +3,7 @@
 //! reports). Every piece of the algorithm is the core's; this crate owns the
 //! world around it.
 
+pub mod arm_study;
 pub mod config;
 pub mod golden;
 pub mod output;

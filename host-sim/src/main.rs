@@ -86,6 +86,24 @@ enum Command {
         #[arg(long, default_value = "target/golden")]
         out: PathBuf,
     },
+    /// Run the robotic-arm study (Kinova MICO, both tasks).
+    Arm {
+        /// Trials per task.
+        #[arg(long)]
+        trials: Option<u32>,
+        /// Study seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// TOML file whose keys replace the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "results/arm")]
+        out: PathBuf,
+    },
     /// Forward kinematics of the Kinova MICO: prints the end-effector pose as JSON.
     Fk {
         /// Six joint angles in degrees (driver convention), comma-separated.
@@ -127,7 +145,26 @@ fn load_config(preset: Preset, file: Option<&Path>) -> Result<StudyConfig> {
 }
 
 fn run() -> Result<()> {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e)
+            if matches!(
+                e.kind(),
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion
+            ) =>
+        {
+            e.exit()
+        }
+        // clap's message is several lines (usage, a hint); keep the first.
+        Err(e) => {
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("bad arguments");
+            bail!("{} (see --help)", first.trim_start_matches("error: "));
+        }
+    };
     let command = cli.command.unwrap_or(Command::Study(StudyArgs {
         spaces: None,
         trials: None,
@@ -172,6 +209,13 @@ fn run() -> Result<()> {
         }
         Command::Bench { trials, threads } => bench(trials, threads),
         Command::Fk { deg } => fk(&deg),
+        Command::Arm {
+            trials,
+            seed,
+            threads,
+            config,
+            out,
+        } => arm(trials, seed, threads, config.as_deref(), &out),
         Command::Config {
             print_default,
             preset,
@@ -369,7 +413,10 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
 
 fn fk(deg: &[f64]) -> Result<()> {
     if deg.len() != 6 {
-        bail!("--deg needs exactly 6 joint angles in degrees, got {}", deg.len());
+        bail!(
+            "--deg needs exactly 6 joint angles in degrees, got {}",
+            deg.len()
+        );
     }
     if let Some(bad) = deg.iter().find(|d| !d.is_finite()) {
         bail!("--deg: joint angle {bad} is not a finite number");
@@ -378,6 +425,85 @@ fn fk(deg: &[f64]) -> Result<()> {
     let q = intent_core::arm::Joints::<f64, 6>::from_iterator(deg.iter().map(|d| d.to_radians()));
     let (p, r) = arm.forward(&q);
     let rows: Vec<[f64; 3]> = (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect();
-    println!("{}", serde_json::json!({"position": [p[0], p[1], p[2]], "rotation": rows}));
+    println!(
+        "{}",
+        serde_json::json!({"position": [p[0], p[1], p[2]], "rotation": rows})
+    );
+    Ok(())
+}
+
+fn arm(
+    trials: Option<u32>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    config: Option<&Path>,
+    out: &Path,
+) -> Result<()> {
+    use host_sim::arm_study::{ArmConfig, analyse_arm, arm_figures, arm_report, run_arm_study};
+    let mut c = match config {
+        Some(p) => ArmConfig::from_toml_file(p)?,
+        None => ArmConfig::default(),
+    };
+    if let Some(t) = trials {
+        c.trials = t;
+    }
+    if let Some(s) = seed {
+        c.seed = s;
+    }
+    c.validate()?;
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    output::check_writable(out)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
+    let t0 = Instant::now();
+    let rows = pool.install(|| run_arm_study(&c))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let stats = analyse_arm(&rows);
+    let mut artifacts = vec![
+        Artifact {
+            name: "arm_trials.csv".into(),
+            bytes: output::csv_bytes(&rows)?,
+        },
+        Artifact {
+            name: "arm_summary.json".into(),
+            bytes: serde_json::to_vec_pretty(
+                &serde_json::json!({"config": c, "seed": c.seed, "tasks": stats}),
+            )?,
+        },
+        Artifact {
+            name: "arm_report.md".into(),
+            bytes: arm_report(&c, &stats, seconds).into_bytes(),
+        },
+    ];
+    for (name, bytes) in arm_figures(&rows, &stats)? {
+        artifacts.push(Artifact { name, bytes });
+    }
+    let written = write_all(out, &artifacts)?;
+    for (task, metrics) in &stats {
+        for m in study::METRICS {
+            if let Some(s) = metrics.get(m) {
+                let med = |k: &str| s.schemes.get(k).map_or(f64::NAN, |x| x.median);
+                println!(
+                    "{task:<23} {m:<17} GRD {:.3} ENT {:.3} KL {:.3} HEU {:.3}  KL vs GRD p = {:.2e}",
+                    med("GRD"),
+                    med("ENT"),
+                    med("KL"),
+                    med("HEU"),
+                    s.rank_sum.p
+                );
+            }
+        }
+    }
+    println!(
+        "{} arm trials x 4 schemes in {:.2} s; wrote {} files to {}",
+        rows.len() / 4,
+        seconds,
+        written.len(),
+        out.display()
+    );
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! Statistics of the study: quartiles, Kruskal-Wallis with tie correction,
 //! Tukey-Kramer comparisons of mean ranks (as MATLAB's `multcompare` does on
-//! `kruskalwallis` statistics).
+//! `kruskalwallis` statistics), and the Wilcoxon rank-sum test.
 
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -182,6 +182,42 @@ pub fn studentized_range_cdf(q: f64, k: usize) -> f64 {
     (k as f64 * s * h / 3.0).clamp(0.0, 1.0)
 }
 
+/// Wilcoxon rank-sum (Mann-Whitney U) test result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RankSum {
+    /// U of the first sample.
+    pub u: f64,
+    /// Normal-approximation z (tie- and continuity-corrected).
+    pub z: f64,
+    /// Two-sided p-value.
+    pub p: f64,
+}
+
+/// Two-sided Wilcoxon rank-sum test, normal approximation with tie and
+/// continuity correction: `U = R_1 - n_1 (n_1 + 1) / 2`,
+/// `sigma^2 = n_1 n_2 / 12 ((N + 1) - sum(t^3 - t) / (N (N - 1)))`,
+/// `z = (U - n_1 n_2 / 2 -+ 1/2) / sigma`.
+pub fn rank_sum(a: &[f64], b: &[f64]) -> RankSum {
+    let (n1, n2) = (a.len() as f64, b.len() as f64);
+    let pooled: Vec<f64> = a.iter().chain(b).copied().collect();
+    let (r, tie_sum) = ranks(&pooled);
+    let r1: f64 = r[..a.len()].iter().sum();
+    let u = r1 - n1 * (n1 + 1.0) / 2.0;
+    let n = n1 + n2;
+    let mu = n1 * n2 / 2.0;
+    let sigma = (n1 * n2 / 12.0 * ((n + 1.0) - tie_sum / (n * (n - 1.0)))).sqrt();
+    let d = u - mu;
+    let z = if sigma > 0.0 {
+        (d - 0.5 * d.signum()) / sigma
+    } else {
+        0.0
+    };
+    let p = Normal::new(0.0, 1.0)
+        .map_or(f64::NAN, |nd| 2.0 * nd.sf(z.abs()))
+        .min(1.0);
+    RankSum { u, z, p }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,5 +278,29 @@ mod tests {
         let z = (ma - mb).abs() / (var * (1.0 / 6.0 + 1.0 / 7.0)).sqrt();
         let nd = Normal::new(0.0, 1.0).unwrap();
         assert!((pairs[0].p - 2.0 * nd.sf(z)).abs() < 1e-8);
+    }
+
+    #[test]
+    fn rank_sum_hand_worked() {
+        // a = {1, 2}, b = {3, 4}: U = 0, mu = 2, sigma^2 = 4/12 * 5,
+        // z = (-2 + 0.5) / sqrt(5/3).
+        let r = rank_sum(&[1.0, 2.0], &[3.0, 4.0]);
+        assert_eq!(r.u, 0.0);
+        let z = -1.5 / (5.0f64 / 3.0).sqrt();
+        assert!((r.z - z).abs() < 1e-12);
+        let nd = Normal::new(0.0, 1.0).unwrap();
+        assert!((r.p - 2.0 * nd.cdf(z)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rank_sum_with_ties_hand_worked() {
+        // x = [1, 2, 3, 4, 5], y = [3, 4, 5, 6, 7, 8]: ranks of x are
+        // 1, 2, 3.5, 5.5, 7.5 (sum 19.5), so U = 19.5 - 15 = 4.5; mu = 15;
+        // N = 11 with three tied pairs, sum(t^3 - t) = 18, so
+        // sigma^2 = 30/12 (12 - 18/110); z = (4.5 - 15 + 0.5) / sigma.
+        let r = rank_sum(&[1.0, 2.0, 3.0, 4.0, 5.0], &[3.0, 4.0, 5.0, 6.0, 7.0, 8.0]);
+        assert_eq!(r.u, 4.5);
+        let sigma = (30.0f64 / 12.0 * (12.0 - 18.0 / 110.0)).sqrt();
+        assert!((r.z - (4.5 - 15.0 + 0.5) / sigma).abs() < 1e-12);
     }
 }

@@ -166,3 +166,58 @@ fn trial_command_draws_fig2() {
     }
     let _ = std::fs::remove_dir_all(out);
 }
+
+#[test]
+fn fk_prints_one_json_object() {
+    // Candle pose (J2 = J3 = 180 deg): the arm points straight up, so the
+    // tool z axis is the base z axis and the height is the sum of the
+    // links along it (checked against the core's own FK in the core tests).
+    let o = bin()
+        .args(["fk", "--deg", "0,180,180,0,0,0"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = v["position"].as_array().unwrap();
+    assert_eq!(p.len(), 3);
+    let z = p[2].as_f64().unwrap();
+    assert!(z > 0.9 && z < 1.0, "{z}");
+    assert!((v["rotation"][2][2].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    for bad in ["1,2,3", "a,b,c,d,e,f", "1,2,3,4,5,inf"] {
+        let o = bin().args(["fk", "--deg", bad]).output().unwrap();
+        assert!(!o.status.success(), "{bad}");
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr).trim().lines().count(),
+            1,
+            "{bad}"
+        );
+    }
+}
+
+#[test]
+fn arm_study_writes_its_files() {
+    let out = tmp("arm");
+    let o = bin()
+        .args(["--quiet", "arm", "--trials", "6", "--seed", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("arm_trials.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "task,trial,scheme,inference,n_goals,sparsity,steps,reached,onset,total_assistance,accuracy"
+    );
+    assert_eq!(lines.count(), 2 * 6 * 4);
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("arm_summary.json")).unwrap()).unwrap();
+    let rs = &s["tasks"]["same_orientation"]["onset"]["rank_sum"];
+    for k in ["u", "z", "p"] {
+        assert!(rs[k].is_number(), "{k}");
+    }
+    for f in ["arm_report.md", "fig6_onset.svg", "fig6_accuracy.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(out);
+}
