@@ -196,3 +196,29 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// From any configuration within the limits, under any twist (NaN and
+    /// huge values included), one IK step stays within the position limits,
+    /// every joint rate within its speed limit, and nothing is NaN.
+    #[test]
+    fn arm_steps_never_leave_the_limits(
+        q in prop::collection::vec(0.0f64..360.0, 6),
+        u in command(any_f64()),
+        steps in 1usize..20,
+    ) {
+        let arm = arm::mico::<f64>();
+        let mut x = arm.clamp(&arm::Joints::from_iterator(q.iter().map(|d| d.to_radians())));
+        for _ in 0..steps {
+            let qd = arm.joint_rates(&x, &u);
+            for i in 0..6 {
+                prop_assert!(qd[i].is_finite());
+                prop_assert!(qd[i].abs() <= arm.limits[i].speed * (1.0 + 1e-12));
+            }
+            x = arm.step(&x, &u, 0.1);
+            prop_assert!(arm.validate(&x).is_ok(), "{x}");
+        }
+    }
+}
