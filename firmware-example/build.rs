@@ -7,7 +7,7 @@ use std::path::PathBuf;
 fn main() {
     let target_os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
     println!("cargo:rerun-if-changed=memory.x");
-    println!("cargo:rerun-if-env-changed=GOLDEN_TRACE");
+    println!("cargo:rerun-if-env-changed=GOLDEN_DIR");
     if target_os != "none" {
         return;
     }
@@ -15,21 +15,27 @@ fn main() {
     std::fs::copy("memory.x", out.join("memory.x")).expect("memory.x is in the crate");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
-    let trace = std::env::var("GOLDEN_TRACE")
+    let dir = std::env::var("GOLDEN_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|_| {
             PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"))
-                .join("../target/golden/golden_f32.bin")
+                .join("../target/golden")
         });
+    let file = if std::env::var_os("CARGO_FEATURE_F64").is_some() {
+        "golden_f64.bin"
+    } else {
+        "golden_f32.bin"
+    };
+    let trace = dir.join(file);
     if !trace.exists() {
         panic!(
-            "no golden trace at {}: run `cargo run --release -p host-sim -- golden` first, or set GOLDEN_TRACE",
+            "no golden trace at {}: run `cargo run --release -p host-sim -- golden` first, or set GOLDEN_DIR",
             trace.display()
         );
     }
     println!("cargo:rerun-if-changed={}", trace.display());
     println!(
-        "cargo:rustc-env=GOLDEN_TRACE_PATH={}",
+        "cargo:rustc-env=GOLDEN_TRACE={}",
         trace.canonicalize().expect("exists").display()
     );
 }

@@ -10,6 +10,25 @@
 //! it and stops.
 
 use crate::{Command, ControllerConfig, GoalSet, ModeSet, Pose, Real, Space, TickOutput};
+
+/// Which kinematics model a run used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TraceRobot {
+    /// A point robot in a space.
+    Point(Space),
+    /// The Kinova MICO ([`crate::arm::mico`]).
+    Mico,
+}
+
+/// A robot state: a pose for a point robot, joint angles for the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "R: Real")]
+pub enum TraceState<R: Real> {
+    /// Point-robot pose.
+    Pose(Pose<R>),
+    /// MICO joint angles (rad).
+    Joints([R; 6]),
+}
 use serde::{Deserialize, Serialize};
 
 /// The start of one recorded run.
@@ -18,8 +37,8 @@ use serde::{Deserialize, Serialize};
 pub struct TraceHeader<R: Real> {
     /// Identifies the run in reports.
     pub id: u16,
-    /// The point robot's space.
-    pub space: Space,
+    /// The kinematics model.
+    pub robot: TraceRobot,
     /// The controller's configuration.
     pub config: ControllerConfig<R>,
     /// Goals.
@@ -29,7 +48,7 @@ pub struct TraceHeader<R: Real> {
     /// Initial mode.
     pub initial_mode: u8,
     /// Start state.
-    pub start: Pose<R>,
+    pub start: TraceState<R>,
     /// Ticks that follow.
     pub ticks: u16,
 }
@@ -41,7 +60,7 @@ pub struct TraceTick<R: Real> {
     /// The user's command.
     pub user: Command<R>,
     /// The robot state.
-    pub state: Pose<R>,
+    pub state: TraceState<R>,
     /// What the controller returned.
     pub output: TickOutput<R>,
 }

@@ -11,24 +11,128 @@ mod target {
     use cortex_m_semihosting::{debug, hprintln};
     use replay::{Verdict, replay};
 
-    static TRACE: &[u8] = include_bytes!(env!("GOLDEN_TRACE_PATH"));
+    static TRACE: &[u8] = include_bytes!(env!("GOLDEN_TRACE"));
+
+    #[cfg(not(feature = "f64"))]
+    type Precision = f32;
+    #[cfg(feature = "f64")]
+    type Precision = f64;
 
     #[entry]
     fn main() -> ! {
-        let mut scratch = [0u8; 1024];
-        let verdict = replay(TRACE, &mut scratch);
-        match verdict {
-            Verdict::Pass { runs, ticks } => {
-                hprintln!("replay: PASS runs={} ticks={}", runs, ticks);
-                debug::exit(debug::EXIT_SUCCESS);
+        let name = if cfg!(feature = "f64") { "f64" } else { "f32" };
+        let total = {
+            let mut scratch = [0u8; 2048];
+            match replay::<Precision>(TRACE, &mut scratch) {
+                Verdict::Pass { runs, ticks } => {
+                    hprintln!("replay {}: PASS runs={} ticks={}", name, runs, ticks);
+                    ticks
+                }
+                other => {
+                    hprintln!("replay {}: FAIL {:?}", name, other);
+                    debug::exit(debug::EXIT_FAILURE);
+                    0
+                }
             }
-            other => {
-                hprintln!("replay: FAIL {:?}", other);
-                debug::exit(debug::EXIT_FAILURE);
-            }
-        }
+        };
+        // The budget scenario is the MCU's type, f32.
+        #[cfg(not(feature = "f64"))]
+        timing::report();
+        hprintln!("stack: high-water {} bytes", stack::high_water());
+        hprintln!("replay: PASS ticks={}", total);
+        debug::exit(debug::EXIT_SUCCESS);
         #[allow(clippy::empty_loop)]
         loop {}
+    }
+
+    #[cfg(not(feature = "f64"))]
+    mod timing {
+        //! Per-tick cost, counted by SysTick. Under QEMU with `-icount`,
+        //! virtual time advances a fixed amount per instruction, so the count
+        //! is deterministic; it is converted to instructions by timing a
+        //! loop of known length (`cortex_m::asm::delay`: two instructions per
+        //! iteration).
+        use cortex_m::peripheral::{SYST, syst::SystClkSource};
+        use cortex_m_semihosting::hprintln;
+        use intent_core::SelectionScheme;
+
+        const MAX: u32 = 0x00FF_FFFF;
+
+        fn elapsed(syst: &SYST, f: impl FnOnce()) -> u32 {
+            let before = SYST::get_current();
+            f();
+            let after = SYST::get_current();
+            let _ = syst;
+            before.wrapping_sub(after) & MAX
+        }
+
+        pub fn report() {
+            let Some(mut p) = cortex_m::Peripherals::take() else {
+                hprintln!("tick-cost: no peripherals");
+                return;
+            };
+            let syst = &mut p.SYST;
+            syst.set_clock_source(SystClkSource::Core);
+            syst.set_reload(MAX);
+            syst.clear_current();
+            syst.enable_counter();
+            // Calibration: 400 000 loop iterations, 800 000 instructions.
+            let calib = elapsed(syst, || cortex_m::asm::delay(800_000));
+            if calib == 0 {
+                hprintln!("tick-cost: SysTick does not advance");
+                return;
+            }
+            for scheme in [
+                SelectionScheme::Greedy,
+                SelectionScheme::Entropy,
+                SelectionScheme::Kl,
+                SelectionScheme::Heuristic,
+            ] {
+                let Ok((mut c, x, u)) = replay::budget_scenario(scheme) else {
+                    hprintln!("tick-cost: scenario rejected");
+                    return;
+                };
+                let mut worst = 0u32;
+                for _ in 0..3 {
+                    let counts = elapsed(syst, || {
+                        let _ = c.tick(&u, &x);
+                    });
+                    worst = worst.max(counts);
+                }
+                let insns = (u64::from(worst) * 800_000) / u64::from(calib);
+                hprintln!(
+                    "tick-cost: scheme={} worst_instructions={}",
+                    scheme.abbreviation(),
+                    insns
+                );
+            }
+        }
+    }
+
+    // Reading RAM below the stack pointer needs raw pointers.
+    #[allow(unsafe_code)]
+    mod stack {
+        //! Stack high-water: cortex-m-rt's `paint-stack` fills the stack with
+        //! `0xCCCC_CCCC` at reset; the lowest word no longer holding it marks
+        //! the deepest the stack has reached.
+
+        unsafe extern "C" {
+            static _stack_start: u32;
+            static _stack_end: u32;
+        }
+
+        pub fn high_water() -> usize {
+            let bottom = core::ptr::addr_of!(_stack_end) as usize;
+            let top = core::ptr::addr_of!(_stack_start) as usize;
+            let mut p = bottom;
+            // SAFETY: the linker places `_stack_end` below `_stack_start`,
+            // both word-aligned in RAM; every word between them is RAM that
+            // the program owns, read with volatile loads only.
+            while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == 0xCCCC_CCCC {
+                p += 4;
+            }
+            top - p
+        }
     }
 
     mod panic_exit {
@@ -47,23 +151,33 @@ mod target {
 
 #[cfg(not(target_os = "none"))]
 fn main() {
-    let Some(path) = std::env::args().nth(1) else {
-        eprintln!("usage: firmware-example TRACE.bin");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [f32_path, f64_path] = args.as_slice() else {
+        eprintln!("usage: firmware-example golden_f32.bin golden_f64.bin");
         std::process::exit(2);
     };
-    let trace = match std::fs::read(&path) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("firmware-example: cannot read {path}: {e}");
+    let read = |p: &str| {
+        std::fs::read(p).unwrap_or_else(|e| {
+            eprintln!("firmware-example: cannot read {p}: {e}");
             std::process::exit(2);
-        }
+        })
     };
-    let mut scratch = [0u8; 1024];
-    match replay::replay(&trace, &mut scratch) {
-        replay::Verdict::Pass { runs, ticks } => println!("replay: PASS runs={runs} ticks={ticks}"),
-        other => {
-            println!("replay: FAIL {other:?}");
-            std::process::exit(1);
+    let mut scratch = [0u8; 2048];
+    let mut total = 0;
+    for (name, verdict) in [
+        ("f32", replay::replay::<f32>(&read(f32_path), &mut scratch)),
+        ("f64", replay::replay::<f64>(&read(f64_path), &mut scratch)),
+    ] {
+        match verdict {
+            replay::Verdict::Pass { runs, ticks } => {
+                println!("replay {name}: PASS runs={runs} ticks={ticks}");
+                total += ticks;
+            }
+            other => {
+                println!("replay {name}: FAIL {other:?}");
+                std::process::exit(1);
+            }
         }
     }
+    println!("replay: PASS ticks={total}");
 }

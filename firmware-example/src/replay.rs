@@ -5,11 +5,56 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-use intent_core::trace::{TraceFrame, decode_frame, first_difference};
-use intent_core::{Controller, PointRobot};
+use intent_core::arm::{Arm, Joints, mico};
+use intent_core::trace::{
+    TraceFrame, TraceHeader, TraceRobot, TraceState, decode_frame, first_difference,
+};
+use intent_core::{ConfigError, Controller, PointRobot, Real, TickError, TickOutput};
 
-/// The controller instance a firmware runs: f32, point robot.
-pub type FirmwareController = Controller<f32, PointRobot>;
+/// The controllers a firmware may run: a point robot or the MICO arm.
+#[derive(Debug)]
+pub enum Running<R: Real> {
+    /// Point robot.
+    Point(Controller<R, PointRobot>),
+    /// Kinova MICO.
+    Arm(Controller<R, Arm<R, 6>>),
+}
+
+impl<R: Real> Running<R> {
+    /// Builds the controller a trace header describes.
+    pub fn new(h: TraceHeader<R>) -> Result<Self, ConfigError> {
+        let mode = usize::from(h.initial_mode);
+        match (h.robot, h.start) {
+            (TraceRobot::Point(space), TraceState::Pose(start)) => Controller::new(
+                PointRobot { space },
+                h.config,
+                h.goals,
+                h.modes,
+                mode,
+                &start,
+            )
+            .map(Running::Point),
+            (TraceRobot::Mico, TraceState::Joints(q)) => {
+                Controller::new(mico(), h.config, h.goals, h.modes, mode, &Joints::from(q))
+                    .map(Running::Arm)
+            }
+            _ => Err(ConfigError::Mismatch),
+        }
+    }
+
+    /// One tick on a recorded state; a state of the wrong kind is rejected.
+    pub fn tick(
+        &mut self,
+        user: &intent_core::Command<R>,
+        state: &TraceState<R>,
+    ) -> Result<TickOutput<R>, TickError> {
+        match (self, state) {
+            (Running::Point(c), TraceState::Pose(x)) => c.tick(user, x),
+            (Running::Arm(c), TraceState::Joints(q)) => c.tick(user, &Joints::from(*q)),
+            _ => Err(TickError::State(intent_core::PoseError::SpaceMismatch)),
+        }
+    }
+}
 
 /// How a replay ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,10 +91,11 @@ pub enum Verdict {
 
 /// Decodes and replays every run in `trace`. `scratch` holds one frame
 /// twice over (COBS decoding in place, then the re-encoding its CRC is
-/// checked on); 1024 bytes are enough.
-pub fn replay(trace: &[u8], scratch: &mut [u8]) -> Verdict {
+/// checked on); 2048 bytes are enough for every frame of the golden traces
+/// (the largest, an f64 arm header with five goals, is under 1 KiB).
+pub fn replay<R: Real>(trace: &[u8], scratch: &mut [u8]) -> Verdict {
     let mut offset = 0;
-    let mut controller: Option<(u16, FirmwareController)> = None;
+    let mut controller: Option<(u16, Running<R>)> = None;
     let mut tick_in_run = 0u32;
     let mut ticks = 0u32;
     let mut runs = 0u16;
@@ -64,22 +110,16 @@ pub fn replay(trace: &[u8], scratch: &mut [u8]) -> Verdict {
             return Verdict::Corrupt { offset };
         };
         buf.copy_from_slice(frame);
-        let Ok(decoded) = decode_frame::<f32>(buf, check) else {
+        let Ok(decoded) = decode_frame::<R>(buf, check) else {
             return Verdict::Corrupt { offset };
         };
         match decoded {
             TraceFrame::Header(h) => {
-                let Ok(c) = Controller::new(
-                    PointRobot { space: h.space },
-                    h.config,
-                    h.goals,
-                    h.modes,
-                    usize::from(h.initial_mode),
-                    &h.start,
-                ) else {
+                let id = h.id;
+                let Ok(c) = Running::new(h) else {
                     return Verdict::Corrupt { offset };
                 };
-                controller = Some((h.id, c));
+                controller = Some((id, c));
                 tick_in_run = 0;
                 runs += 1;
             }
@@ -114,4 +154,50 @@ pub fn replay(trace: &[u8], scratch: &mut [u8]) -> Verdict {
     }
     // No end frame: truncated.
     Verdict::Corrupt { offset }
+}
+
+/// The budget scenario of the firmware's timing run: 8 goals in SE(3), six
+/// one-dimension modes, the DNF, and mode selection on every tick, so that
+/// every tick pays for a full selection with `scheme`. Returns the
+/// controller, the robot state and the user's command.
+pub fn budget_scenario(
+    scheme: intent_core::SelectionScheme,
+) -> Result<
+    (
+        Controller<f32, PointRobot>,
+        intent_core::Pose<f32>,
+        intent_core::Command<f32>,
+    ),
+    ConfigError,
+> {
+    use intent_core::rotation::exp_so3;
+    use intent_core::{ControllerConfig, GoalSet, Inference, ModeSet, Pose, Space};
+    use nalgebra::Vector3;
+    let mut goals = [Pose::origin(Space::Se3); 8];
+    for (i, g) in goals.iter_mut().enumerate() {
+        let a = i as f32 * 0.785_398_2;
+        *g = Pose::Se3 {
+            position: Vector3::new(0.4 * libm::cosf(a), 0.4 * libm::sinf(a), 0.05 * i as f32),
+            rotation: exp_so3(&Vector3::new(0.3 * libm::sinf(a), 0.2, 0.4 * libm::cosf(a))),
+        };
+    }
+    let goals = GoalSet::new(&goals).map_err(ConfigError::Pose)?;
+    let modes = ModeSet::singles(6).map_err(ConfigError::Mode)?;
+    let mut cfg = ControllerConfig::paper(Inference::paper_dnf(), scheme);
+    cfg.select_every = 1;
+    let start = Pose::Se3 {
+        position: Vector3::new(0.05, -0.02, 0.1),
+        rotation: exp_so3(&Vector3::new(0.1, -0.2, 0.05)),
+    };
+    let c = Controller::new(
+        PointRobot { space: Space::Se3 },
+        cfg,
+        goals,
+        modes,
+        0,
+        &start,
+    )?;
+    let mut u = intent_core::Command::zeros();
+    u[0] = 0.2;
+    Ok((c, start, u))
 }

@@ -76,13 +76,16 @@ enum Command {
     },
     /// Record golden traces (f32 controller runs) for the firmware to replay.
     Golden {
-        /// Ticks per run.
-        #[arg(long, default_value_t = 12)]
+        /// Ticks per run in the f32 trace.
+        #[arg(long, default_value_t = 8)]
         ticks: u16,
+        /// Ticks per run in the f64 trace.
+        #[arg(long, default_value_t = 4)]
+        ticks_f64: u16,
         /// Seed of the recorded trials.
         #[arg(long, default_value_t = 2018)]
         seed: u64,
-        /// Output directory (the file is golden_f32.bin).
+        /// Output directory (the files are golden_f32.bin and golden_f64.bin).
         #[arg(long, default_value = "target/golden")]
         out: PathBuf,
     },
@@ -188,22 +191,34 @@ fn run() -> Result<()> {
             c.seed = seed;
             trial(&c, space, index, &out)
         }
-        Command::Golden { ticks, seed, out } => {
-            if ticks == 0 {
-                bail!("--ticks must be at least 1");
+        Command::Golden {
+            ticks,
+            ticks_f64,
+            seed,
+            out,
+        } => {
+            if ticks == 0 || ticks_f64 == 0 {
+                bail!("--ticks and --ticks-f64 must be at least 1");
             }
-            let (bytes, runs, total) = host_sim::golden::record(ticks, seed)?;
-            let n = bytes.len();
+            let (b32, runs32, t32) = host_sim::golden::record::<f32>(ticks, seed)?;
+            let (b64, runs64, t64) = host_sim::golden::record::<f64>(ticks_f64, seed)?;
+            let (n32, n64) = (b32.len(), b64.len());
             write_all(
                 &out,
-                &[Artifact {
-                    name: "golden_f32.bin".into(),
-                    bytes,
-                }],
+                &[
+                    Artifact {
+                        name: "golden_f32.bin".into(),
+                        bytes: b32,
+                    },
+                    Artifact {
+                        name: "golden_f64.bin".into(),
+                        bytes: b64,
+                    },
+                ],
             )?;
             println!(
-                "golden: {runs} runs, {total} ticks, {n} bytes -> {}",
-                out.join("golden_f32.bin").display()
+                "golden: f32 {runs32} runs, {t32} ticks, {n32} bytes; f64 {runs64} runs, {t64} ticks, {n64} bytes -> {}",
+                out.display()
             );
             Ok(())
         }

@@ -6,35 +6,56 @@
 use replay::{Verdict, replay};
 
 fn trace() -> (Vec<u8>, u16, u32) {
-    host_sim::golden::record(4, 11).expect("recording works")
+    host_sim::golden::record::<f32>(4, 11).expect("recording works")
 }
 
 #[test]
 fn host_replay_agrees_bit_for_bit() {
     let (bytes, runs, ticks) = trace();
-    // 4 spaces x 3 inference schemes x 5 selection schemes, 4 ticks each.
-    assert_eq!((runs, ticks), (60, 240));
-    let mut scratch = [0u8; 1024];
-    assert_eq!(replay(&bytes, &mut scratch), Verdict::Pass { runs, ticks });
+    // 4 spaces x 3 inference schemes x 5 selection schemes, plus 2 arm tasks
+    // x 5 selection schemes, 4 ticks each.
+    assert_eq!((runs, ticks), (70, 280));
+    let mut scratch = [0u8; 2048];
+    assert_eq!(
+        replay::<f32>(&bytes, &mut scratch),
+        Verdict::Pass { runs, ticks }
+    );
+    let (b64, r64, t64) = host_sim::golden::record::<f64>(3, 11).unwrap();
+    assert_eq!((r64, t64), (70, 210));
+    assert_eq!(
+        replay::<f64>(&b64, &mut scratch),
+        Verdict::Pass {
+            runs: r64,
+            ticks: t64
+        }
+    );
+    // A trace of one precision does not replay as the other.
+    assert!(!matches!(
+        replay::<f64>(&bytes, &mut scratch),
+        Verdict::Pass { .. }
+    ));
 }
 
 #[test]
 fn truncated_trace_is_corrupt() {
     let (bytes, _, _) = trace();
-    let mut scratch = [0u8; 1024];
+    let mut scratch = [0u8; 2048];
     let cut = &bytes[..bytes.len() - 3];
-    assert!(matches!(replay(cut, &mut scratch), Verdict::Corrupt { .. }));
+    assert!(matches!(
+        replay::<f32>(cut, &mut scratch),
+        Verdict::Corrupt { .. }
+    ));
 }
 
 #[test]
 fn flipped_bytes_never_pass() {
     let (bytes, _, _) = trace();
-    let mut scratch = [0u8; 1024];
+    let mut scratch = [0u8; 2048];
     // Flip one bit at many places: the replay must never report Pass.
     for at in (0..bytes.len()).step_by(97) {
         let mut b = bytes.clone();
         b[at] ^= 0x10;
-        let v = replay(&b, &mut scratch);
+        let v = replay::<f32>(&b, &mut scratch);
         assert!(
             !matches!(v, Verdict::Pass { .. }),
             "flip at {at} passed: {v:?}"
