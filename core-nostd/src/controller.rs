@@ -4,7 +4,9 @@
 use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
 use crate::inference::{Evidence, InferenceError};
 use crate::pose::{Kinematics, PoseError};
-use crate::selection::{Projection, SelectionError, SelectionParams, SelectionScheme, select_mode};
+use crate::selection::{
+    SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
+};
 use crate::{
     Command, DistributionError, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS,
     ModeError, ModeSet, Real,
@@ -27,6 +29,13 @@ pub struct ControllerConfig<R: Real> {
     pub selection: SelectionParams<R>,
     /// Re-select the mode after every this many ticks (0: never).
     pub select_every: u16,
+    /// Most projection steps of mode selection per tick (0: no limit, the
+    /// whole selection in the tick that starts it). With a limit the
+    /// selection runs over as many ticks as it needs, from the snapshot of
+    /// the tick that started it, and its choice applies when it completes;
+    /// a selection due while one is running is skipped. The choice is the
+    /// same as without a limit.
+    pub selection_budget: u32,
     /// The autonomy.
     pub autonomy: Autonomy<R>,
     /// The arbitration ramp.
@@ -47,6 +56,7 @@ impl<R: Real> ControllerConfig<R> {
             scheme,
             selection: SelectionParams::paper(),
             select_every: 4,
+            selection_budget: 0,
             autonomy: Autonomy {
                 repeller_mu: None,
                 speed_cap: R::lit(0.2),
@@ -181,6 +191,7 @@ pub struct Controller<R: Real, K: Kinematics<R>> {
     p: GoalDistribution<R>,
     ticks: u32,
     greedy_scale: [[R; MAX_DIMS]; MAX_GOALS],
+    job: Option<SelectionJob<R, K::State>>,
 }
 
 impl<R: Real, K: Kinematics<R>> Controller<R, K> {
@@ -238,6 +249,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             p,
             ticks: 0,
             greedy_scale,
+            job: None,
         })
     }
 
@@ -280,9 +292,17 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
 
         self.ticks = self.ticks.wrapping_add(1);
         let every = u32::from(self.config.select_every);
+        if every > 0 && (self.ticks - 1).is_multiple_of(every) && self.job.is_none() {
+            self.job = Some(SelectionJob::new(
+                self.config.scheme,
+                self.p,
+                *state,
+                usize::from(self.mode),
+            ));
+        }
         let mut mode_changed = false;
-        if every > 0 && (self.ticks - 1).is_multiple_of(every) {
-            let new = self.select(state);
+        if let Some(choice) = self.run_selection() {
+            let new = choice as u8;
             mode_changed = new != self.mode;
             self.mode = new;
         }
@@ -296,24 +316,33 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         })
     }
 
-    fn select(&self, state: &K::State) -> u8 {
-        let proj = Projection {
+    /// Advances a running selection by this tick's budget; the chosen mode
+    /// when it completes.
+    fn run_selection(&mut self) -> Option<usize> {
+        let mut job = self.job.take()?;
+        let ctx = SelectionContext {
             kinematics: &self.kinematics,
             goals: &self.goals,
             inference: &self.config.inference,
             dt: self.config.dt,
-            p: &self.p,
-            state,
+            params: &self.config.selection,
+            modes: &self.modes,
+            greedy_scale: &self.greedy_scale,
         };
-        let choice = select_mode(
-            &proj,
-            self.config.scheme,
-            &self.config.selection,
-            &self.modes,
-            usize::from(self.mode),
-            &self.greedy_scale,
-        );
-        choice.mode as u8
+        let budget = match self.config.selection_budget {
+            0 => u32::MAX,
+            b => b,
+        };
+        let done = job.run(&ctx, budget);
+        if done.is_none() {
+            self.job = Some(job);
+        }
+        done.map(|c| c.mode)
+    }
+
+    /// Whether a sliced mode selection is under way.
+    pub fn selecting(&self) -> bool {
+        self.job.is_some()
     }
 
     /// Sets the mode by hand (a user's manual switch). Out of range: rejected,
@@ -439,6 +468,40 @@ mod tests {
         }
         assert!(engaged);
         assert_eq!(c.set_mode(2), Err(ModeError::ModeOutOfRange));
+    }
+
+    #[test]
+    fn sliced_selection_chooses_what_one_shot_does() {
+        // Same inputs, with and without a per-tick budget: the sliced
+        // controller applies each choice later, but every choice it makes
+        // from a given snapshot is the one-shot choice; with selection every
+        // 4 ticks and 40 projection steps per KL selection, a budget of 10
+        // finishes each selection in exactly 4 ticks.
+        let (mut one, start) = controller();
+        let (mut sliced, _) = controller();
+        let mut cfg = *sliced.config();
+        cfg.selection_budget = 10;
+        sliced = Controller::new(
+            PointRobot { space: Space::R2 },
+            cfg,
+            sliced.goals().clone(),
+            ModeSet::singles(2).unwrap(),
+            0,
+            &start,
+        )
+        .unwrap();
+        let mut u = Command::zeros();
+        u[0] = 0.2;
+        let a = one.tick(&u, &start).unwrap();
+        assert!(!one.selecting());
+        let mut last = None;
+        for t in 0..4 {
+            let b = sliced.tick(&u, &start).unwrap();
+            assert_eq!(sliced.selecting(), t < 3, "tick {t}");
+            last = Some(b);
+        }
+        assert_eq!(last.unwrap().mode, a.mode);
+        assert!(last.unwrap().mode_changed);
     }
 
     #[test]

@@ -181,20 +181,22 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
         short: u16,
         long: u16,
     ) -> (GoalDistribution<R>, GoalDistribution<R>) {
-        let n_dims = self.kinematics.space().n_dims();
         let mut p = *self.p;
         let mut x = *self.state;
         let mut p_short = p;
-        let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
         for s in 1..=long {
-            let pose = self.kinematics.pose(&x);
-            let Ok(n) = self.goals.deltas_from(&pose, &mut deltas) else {
+            let ok = projection_step(
+                self.kinematics,
+                self.goals,
+                self.inference,
+                self.dt,
+                &mut p,
+                &mut x,
+                u_h,
+            );
+            if !ok {
                 break;
-            };
-            p = self
-                .inference
-                .update(&p, u_h, deltas.get(..n).unwrap_or(&[]), n_dims, self.dt);
-            x = self.kinematics.step(&x, u_h, self.dt);
+            }
             if s == short {
                 p_short = p;
             }
@@ -204,6 +206,29 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
         }
         (p_short, p)
     }
+}
+
+/// One period of forward projection (Algorithm 1, lines 6-8): update the
+/// intent at the current state, then the kinematics. False (and nothing
+/// changed) when the goals and the kinematics disagree on the space.
+fn projection_step<R: Real, K: Kinematics<R>>(
+    kinematics: &K,
+    goals: &GoalSet<R>,
+    inference: &Inference<R>,
+    dt: R,
+    p: &mut GoalDistribution<R>,
+    x: &mut K::State,
+    u: &Command<R>,
+) -> bool {
+    let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
+    let pose = kinematics.pose(x);
+    let Ok(n) = goals.deltas_from(&pose, &mut deltas) else {
+        return false;
+    };
+    let n_dims = kinematics.space().n_dims();
+    *p = inference.update(p, u, deltas.get(..n).unwrap_or(&[]), n_dims, dt);
+    *x = kinematics.step(x, u, dt);
+    true
 }
 
 /// The outcome of one mode selection.
@@ -242,40 +267,274 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
     current: usize,
     greedy_scale: &[[R; MAX_DIMS]; MAX_GOALS],
 ) -> ModeChoice<R> {
-    let mut scores = [R::zero(); MAX_MODES];
-    let n_modes = modes.len();
-    let maximise = match scheme {
-        SelectionScheme::Greedy => {
-            greedy_scores(proj, modes, greedy_scale, &mut scores);
-            true
-        }
-        SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
-            for (score, &m) in scores.iter_mut().zip(modes.modes()) {
-                let mut total = R::zero();
-                for u in m.vertices(params.v_lim) {
-                    let pb = proj.project(&u, params.horizon_steps);
-                    total += if scheme == SelectionScheme::Kl {
-                        pb.kl_bits(proj.p)
-                    } else {
-                        pb.entropy_bits()
-                    };
-                }
-                *score = total / R::lit(m.vertex_count() as f64);
-            }
-            scheme != SelectionScheme::Entropy
-        }
-        SelectionScheme::Heuristic => {
-            heuristic_scores(proj, params, modes, &mut scores);
-            true
-        }
+    let mut job = SelectionJob::new(scheme, *proj.p, *proj.state, current);
+    let ctx = SelectionContext {
+        kinematics: proj.kinematics,
+        goals: proj.goals,
+        inference: proj.inference,
+        dt: proj.dt,
+        params,
+        modes,
+        greedy_scale,
     };
-    let mode = choose(
-        scores.get(..n_modes).unwrap_or(&[]),
-        current,
-        maximise,
-        params.tie_tolerance,
-    );
-    ModeChoice { mode, scores }
+    loop {
+        if let Some(choice) = job.run(&ctx, u32::MAX) {
+            return choice;
+        }
+    }
+}
+
+/// What a [`SelectionJob`] needs besides its own state: the fixed parts of
+/// the controller.
+#[derive(Debug)]
+pub struct SelectionContext<'a, R: Real, K: Kinematics<R>> {
+    /// The kinematics model.
+    pub kinematics: &'a K,
+    /// The goal set.
+    pub goals: &'a GoalSet<R>,
+    /// The inference scheme.
+    pub inference: &'a Inference<R>,
+    /// The control period.
+    pub dt: R,
+    /// Selection parameters.
+    pub params: &'a SelectionParams<R>,
+    /// The mode set.
+    pub modes: &'a ModeSet,
+    /// GRD's per-goal, per-dimension divisors.
+    pub greedy_scale: &'a [[R; MAX_DIMS]; MAX_GOALS],
+}
+
+/// A mode selection that can be run in slices: each call to
+/// [`run`](Self::run) does at most `budget` projection steps (one inference
+/// update and one kinematics step each) and returns the choice once all are
+/// done. The arithmetic and its order are those of [`select_mode`] (which is
+/// this job run in one slice), so slicing never changes the result.
+///
+/// ```
+/// use intent_core::*;
+/// use intent_core::selection::{SelectionContext, SelectionJob};
+/// use nalgebra::Vector2;
+/// let goals = GoalSet::new(&[Pose::R2(Vector2::new(0.5, 0.3)), Pose::R2(Vector2::new(0.5, -0.3))]).unwrap();
+/// let state = Pose::R2(Vector2::new(0.0, 0.0));
+/// let p = GoalDistribution::uniform(2).unwrap();
+/// let (inference, params, modes) = (Inference::paper_dnf(), SelectionParams::paper(), ModeSet::singles(2).unwrap());
+/// let ctx = SelectionContext { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
+///     inference: &inference, dt: 0.1, params: &params, modes: &modes, greedy_scale: &[[1.0; 6]; 8] };
+/// let mut job = SelectionJob::new(SelectionScheme::Kl, p, state, 0);
+/// let mut slices = 1;
+/// let choice = loop {
+///     if let Some(c) = job.run(&ctx, 7) { break c; }
+///     slices += 1;
+/// };
+/// assert_eq!(choice.mode, 1);
+/// assert_eq!(slices, 6); // 4 vertices x 10 steps in slices of 7
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct SelectionJob<R: Real, S: Copy> {
+    scheme: SelectionScheme,
+    current: usize,
+    p0: GoalDistribution<R>,
+    x0: S,
+    /// ENT/KL: mode index; HEU: `2 k + (0 for +, 1 for -)`.
+    outer: usize,
+    /// ENT/KL: vertex index.
+    inner: usize,
+    /// Steps done in the current rollout.
+    step: u16,
+    p: GoalDistribution<R>,
+    x: S,
+    p_short: GoalDistribution<R>,
+    total: R,
+    scores: [R; MAX_MODES],
+    per_dim: [R; MAX_DIMS],
+}
+
+impl<R: Real, S: Copy> SelectionJob<R, S> {
+    /// A selection from `p(t_a) = p0` and `x_r(t_a) = x0`, with `current` the
+    /// mode in use.
+    pub fn new(scheme: SelectionScheme, p0: GoalDistribution<R>, x0: S, current: usize) -> Self {
+        Self {
+            scheme,
+            current,
+            p0,
+            x0,
+            outer: 0,
+            inner: 0,
+            step: 0,
+            p: p0,
+            x: x0,
+            p_short: p0,
+            total: R::zero(),
+            scores: [R::zero(); MAX_MODES],
+            per_dim: [R::zero(); MAX_DIMS],
+        }
+    }
+
+    /// Projection steps a whole selection takes (0 for GRD).
+    pub fn total_steps(
+        scheme: SelectionScheme,
+        params: &SelectionParams<R>,
+        modes: &ModeSet,
+    ) -> u32 {
+        match scheme {
+            SelectionScheme::Greedy => 0,
+            SelectionScheme::Heuristic => {
+                2 * modes.n_dims() as u32 * u32::from(params.heuristic_long_steps)
+            }
+            _ => {
+                let vertices: u32 = modes.modes().iter().map(|m| m.vertex_count() as u32).sum();
+                vertices * u32::from(params.horizon_steps)
+            }
+        }
+    }
+
+    /// Runs at most `budget` projection steps; `Some` with the choice once
+    /// the selection is complete.
+    pub fn run<K: Kinematics<R, State = S>>(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        mut budget: u32,
+    ) -> Option<ModeChoice<R>> {
+        let params = ctx.params;
+        let n_modes = ctx.modes.len();
+        loop {
+            let maximise = match self.scheme {
+                SelectionScheme::Greedy => {
+                    let proj = Projection {
+                        kinematics: ctx.kinematics,
+                        goals: ctx.goals,
+                        inference: ctx.inference,
+                        dt: ctx.dt,
+                        p: &self.p0,
+                        state: &self.x0,
+                    };
+                    greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
+                    Some(true)
+                }
+                SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
+                    match ctx.modes.get(self.outer) {
+                        None => Some(self.scheme != SelectionScheme::Entropy),
+                        Some(m) if self.inner >= m.vertex_count() => {
+                            if let Some(score) = self.scores.get_mut(self.outer) {
+                                *score = self.total / R::lit(m.vertex_count() as f64);
+                            }
+                            self.total = R::zero();
+                            self.outer += 1;
+                            self.inner = 0;
+                            continue;
+                        }
+                        Some(m) => {
+                            let u = m
+                                .vertex(self.inner, params.v_lim)
+                                .unwrap_or(Command::zeros());
+                            if budget == 0 {
+                                return None;
+                            }
+                            budget -= 1;
+                            if self.advance(ctx, &u, params.horizon_steps, params.horizon_steps) {
+                                self.total += if self.scheme == SelectionScheme::Kl {
+                                    self.p.kl_bits(&self.p0)
+                                } else {
+                                    self.p.entropy_bits()
+                                };
+                                self.inner += 1;
+                            }
+                            None
+                        }
+                    }
+                }
+                SelectionScheme::Heuristic => {
+                    if self.outer >= 2 * ctx.modes.n_dims() {
+                        for (score, &m) in self.scores.iter_mut().zip(ctx.modes.modes()) {
+                            let mut s = R::zero();
+                            for k in m.dims() {
+                                s += self.per_dim.get(k).copied().unwrap_or(R::zero());
+                            }
+                            *score = s;
+                        }
+                        Some(true)
+                    } else {
+                        let k = self.outer / 2;
+                        let sign = if self.outer % 2 == 0 {
+                            R::one()
+                        } else {
+                            -R::one()
+                        };
+                        let mut u = Command::<R>::zeros();
+                        u[k] = sign * params.v_lim;
+                        if budget == 0 {
+                            return None;
+                        }
+                        budget -= 1;
+                        if self.advance(ctx, &u, params.horizon_steps, params.heuristic_long_steps)
+                        {
+                            if let Some(d) = self.per_dim.get_mut(k) {
+                                *d += heuristic_metric(
+                                    &self.p_short,
+                                    &self.p,
+                                    params.heuristic_weight,
+                                );
+                            }
+                            self.outer += 1;
+                        }
+                        None
+                    }
+                }
+            };
+            if let Some(maximise) = maximise {
+                let mode = choose(
+                    self.scores.get(..n_modes).unwrap_or(&[]),
+                    self.current,
+                    maximise,
+                    params.tie_tolerance,
+                );
+                return Some(ModeChoice {
+                    mode,
+                    scores: self.scores,
+                });
+            }
+        }
+    }
+
+    /// One projection step of the current rollout (Algorithm 1, lines 6-8),
+    /// starting it from `(p0, x0)` when fresh. True when the rollout has
+    /// reached `long` steps (or cannot go on); `p_short` holds the
+    /// distribution after `short` steps.
+    fn advance<K: Kinematics<R, State = S>>(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        u: &Command<R>,
+        short: u16,
+        long: u16,
+    ) -> bool {
+        if self.step == 0 {
+            self.p = self.p0;
+            self.x = self.x0;
+            self.p_short = self.p0;
+        }
+        let ok = projection_step(
+            ctx.kinematics,
+            ctx.goals,
+            ctx.inference,
+            ctx.dt,
+            &mut self.p,
+            &mut self.x,
+            u,
+        );
+        if !ok {
+            self.step = 0;
+            return true;
+        }
+        self.step += 1;
+        if self.step == short {
+            self.p_short = self.p;
+        }
+        if self.step >= long {
+            self.step = 0;
+            return true;
+        }
+        false
+    }
 }
 
 fn greedy_scores<R: Real, K: Kinematics<R>>(
@@ -327,30 +586,6 @@ pub fn heuristic_metric<R: Real>(p1: &GoalDistribution<R>, p2: &GoalDistribution
         }
     }
     w * gamma * omega * lambda + (R::one() - w) * upsilon
-}
-
-fn heuristic_scores<R: Real, K: Kinematics<R>>(
-    proj: &Projection<'_, R, K>,
-    params: &SelectionParams<R>,
-    modes: &ModeSet,
-    scores: &mut [R; MAX_MODES],
-) {
-    let mut per_dim = [R::zero(); MAX_DIMS];
-    for (k, d) in per_dim.iter_mut().enumerate().take(modes.n_dims()) {
-        for sign in [R::one(), -R::one()] {
-            let mut u = Command::<R>::zeros();
-            u[k] = sign * params.v_lim;
-            let (p1, p2) = proj.project_two(&u, params.horizon_steps, params.heuristic_long_steps);
-            *d += heuristic_metric(&p1, &p2, params.heuristic_weight);
-        }
-    }
-    for (score, &m) in scores.iter_mut().zip(modes.modes()) {
-        let mut s = R::zero();
-        for k in m.dims() {
-            s += per_dim.get(k).copied().unwrap_or(R::zero());
-        }
-        *score = s;
-    }
 }
 
 /// Whether `a` and `b` are equal within relative tolerance `tol`.

@@ -189,6 +189,7 @@ impl ArmConfig {
             scheme,
             selection: self.selection,
             select_every: self.select_every,
+            selection_budget: 0,
             autonomy: self.autonomy,
             ramp: self.ramp,
             user_limit: self.speed,

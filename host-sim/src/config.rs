@@ -365,6 +365,7 @@ impl StudyConfig {
             scheme,
             selection: c.selection,
             select_every: c.select_every,
+            selection_budget: 0,
             autonomy: c.autonomy,
             ramp: c.ramp,
             user_limit: c.user_limit,
