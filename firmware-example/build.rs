@@ -12,7 +12,20 @@ fn main() {
         return;
     }
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    std::fs::copy("memory.x", out.join("memory.x")).expect("memory.x is in the crate");
+    // RAM: 16 KiB on the Cortex-M0 board (microbit), 64 KiB on the others
+    // (the lm3s6965 has 64 KiB; the mps2-an386 more).
+    let target = std::env::var("TARGET").unwrap_or_default();
+    let ram = if target.starts_with("thumbv6m") {
+        "16K"
+    } else {
+        "64K"
+    };
+    let map = std::fs::read_to_string("memory.x").expect("memory.x is in the crate");
+    std::fs::write(
+        out.join("memory.x"),
+        map.replace("LENGTH = 16K", &format!("LENGTH = {ram}")),
+    )
+    .expect("OUT_DIR is writable");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
     let dir = std::env::var("GOLDEN_DIR")

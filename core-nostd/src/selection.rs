@@ -455,7 +455,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                         Some(true)
                     } else {
                         let k = self.outer / 2;
-                        let sign = if self.outer % 2 == 0 {
+                        let sign = if self.outer.is_multiple_of(2) {
                             R::one()
                         } else {
                             -R::one()

@@ -35,8 +35,9 @@ mod target {
                 }
             }
         };
-        // The budget scenario is the MCU's type, f32.
-        #[cfg(not(feature = "f64"))]
+        // The budget scenario is the MCU's type, f32, on the M4F (the other
+        // boards' counts would overflow the 24-bit SysTick).
+        #[cfg(all(not(feature = "f64"), target_abi = "eabihf"))]
         timing::report();
         hprintln!("stack: high-water {} bytes", stack::high_water());
         hprintln!("replay: PASS ticks={}", total);
@@ -45,7 +46,7 @@ mod target {
         loop {}
     }
 
-    #[cfg(not(feature = "f64"))]
+    #[cfg(all(not(feature = "f64"), target_abi = "eabihf"))]
     mod timing {
         //! Per-tick cost, counted by SysTick. Under QEMU with `-icount`,
         //! virtual time advances a fixed amount per instruction, so the count
@@ -82,28 +83,36 @@ mod target {
                 hprintln!("tick-cost: SysTick does not advance");
                 return;
             }
+            // Projection steps per tick when sliced: 20 steps of about 4 400
+            // instructions each, plus the tick itself, stay well under the
+            // 168 000 cycles of 1 ms at 168 MHz even at 1.5 cycles each.
+            const SLICE: u32 = 20;
             for scheme in [
                 SelectionScheme::Greedy,
                 SelectionScheme::Entropy,
                 SelectionScheme::Kl,
                 SelectionScheme::Heuristic,
             ] {
-                let Ok((mut c, x, u)) = replay::budget_scenario(scheme) else {
-                    hprintln!("tick-cost: scenario rejected");
-                    return;
-                };
-                let mut worst = 0u32;
-                for _ in 0..3 {
-                    let counts = elapsed(syst, || {
-                        let _ = c.tick(&u, &x);
-                    });
-                    worst = worst.max(counts);
+                let mut worst = [0u64; 2];
+                for (slot, budget) in worst.iter_mut().zip([0, SLICE]) {
+                    let Ok((mut c, x, u)) = replay::budget_scenario(scheme, budget) else {
+                        hprintln!("tick-cost: scenario rejected");
+                        return;
+                    };
+                    // 12 ticks cover a whole HEU selection (240 steps) in slices of 20.
+                    for _ in 0..12 {
+                        let counts = elapsed(syst, || {
+                            let _ = c.tick(&u, &x);
+                        });
+                        *slot = (*slot).max(u64::from(counts) * 800_000 / u64::from(calib));
+                    }
                 }
-                let insns = (u64::from(worst) * 800_000) / u64::from(calib);
                 hprintln!(
-                    "tick-cost: scheme={} worst_instructions={}",
+                    "tick-cost: scheme={} worst_instructions={} sliced_{}_worst_instructions={}",
                     scheme.abbreviation(),
-                    insns
+                    worst[0],
+                    SLICE,
+                    worst[1]
                 );
             }
         }
@@ -133,6 +142,17 @@ mod target {
             }
             top - p
         }
+    }
+
+    /// A fault (a stack overflow, say) ends the run with a message and a
+    /// failing exit status instead of a silent hang.
+    #[cortex_m_rt::exception]
+    #[allow(unsafe_code)]
+    unsafe fn HardFault(_frame: &cortex_m_rt::ExceptionFrame) -> ! {
+        hprintln!("replay: FAIL hard fault");
+        debug::exit(debug::EXIT_FAILURE);
+        #[allow(clippy::empty_loop)]
+        loop {}
     }
 
     mod panic_exit {
