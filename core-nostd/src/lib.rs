@@ -23,10 +23,13 @@
 //!    with the user's command by the [`AlphaRamp`] ([`blend`]);
 //! 5. every few ticks, forward-projects the distribution under each mode's
 //!    extreme commands and picks the most disambiguating mode by entropy, KL
-//!    divergence, a heuristic, or the greedy baseline ([`selection`]).
+//!    divergence, a heuristic, or the greedy baseline ([`selection`]); on an
+//!    MCU the work can be spread over several ticks
+//!    ([`ControllerConfig::selection_budget`]) without changing the choice.
 //!
 //! The robot's motion model is a [`Kinematics`] implementation: a
-//! [`PointRobot`] in R2, R3, SE(2) or SE(3), or an arm. Forward projection
+//! [`PointRobot`] in R2, R3, SE(2) or SE(3), or an [`arm::Arm`] such as the
+//! Kinova MICO ([`arm::mico`]). Forward projection
 //! integrates the same model the world does.
 //!
 //! ## Where each equation lives
@@ -41,6 +44,8 @@
 //! | §4 GRD | maximum potential | [`select_mode`] |
 //! | §4 ties | relative tolerance | [`selection::choose`] |
 //! | §5 | potential field, `alpha`, `u_f` | [`Autonomy::command`], [`AlphaRamp::alpha`], [`blend::blend`] |
+//! | §7 | DH FK, Jacobian, DLS IK | [`arm::Arm::forward`], [`arm::Arm::jacobian`], [`arm::Arm::joint_rates`] |
+//! | §8 | golden-trace frames | [`trace`] |
 //!
 //! ## Design rules
 //!
@@ -95,8 +100,7 @@
 //! * No learning of the user model; likelihoods are hand-designed.
 //! * No rotational-agreement term in the DNF's `xi` (the autonomy's rotation
 //!   toward a goal): directedness and proximity only.
-//! * Mode selection runs in the tick that triggers it; spreading its work
-//!   over several ticks is left to the caller.
+//! * Arms are kinematic only (DH chains, no dynamics, no collision model).
 //! * No heap, no threads, no I/O: a firmware owns the loop and the wire.
 
 #![no_std]
