@@ -182,3 +182,68 @@ pub fn decode_frame<R: Real>(
     }
     Ok(checked.frame)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn encode(frame: &TraceFrame<f32>, out: &mut [u8]) -> usize {
+        let mut plain = [0u8; 256];
+        let crc = crc32(postcard::to_slice(frame, &mut plain).unwrap());
+        let checked = CheckedFrame {
+            frame: frame.clone(),
+            crc,
+        };
+        postcard::to_slice_cobs(&checked, out).unwrap().len()
+    }
+
+    #[test]
+    fn frames_round_trip_and_corruption_is_caught() {
+        let frame = TraceFrame::<f32>::End(TraceEnd { runs: 3, ticks: 99 });
+        let mut buf = [0u8; 64];
+        let n = encode(&frame, &mut buf);
+        assert_eq!(buf[n - 1], 0, "COBS frames end in a zero byte");
+        let mut scratch = [0u8; 64];
+        let mut copy = buf;
+        assert_eq!(
+            decode_frame::<f32>(&mut copy[..n], &mut scratch),
+            Ok(frame.clone())
+        );
+        // Change one payload byte to another non-zero value: the frame still
+        // decodes (COBS and postcard accept it) but the CRC rejects it.
+        let mut flipped = buf;
+        flipped[2] ^= 0x01;
+        if flipped[2] == 0 {
+            flipped[2] = 0x7f;
+        }
+        let r = decode_frame::<f32>(&mut flipped[..n], &mut scratch);
+        assert!(
+            matches!(r, Err(FrameError::Checksum) | Err(FrameError::Decode)),
+            "{r:?}"
+        );
+        // Truncated: not a frame.
+        let mut cut = buf;
+        assert_eq!(
+            decode_frame::<f32>(&mut cut[..n / 2], &mut scratch),
+            Err(FrameError::Decode)
+        );
+    }
+
+    #[test]
+    fn nan_compares_as_a_class() {
+        let d = crate::GoalDistribution::<f32>::uniform(2).unwrap();
+        let out = |alpha: f32| TickOutput {
+            command: Command::zeros(),
+            mode: 0,
+            mode_changed: false,
+            goal: 0,
+            alpha,
+            distribution: d,
+        };
+        // Two NaNs with different payloads are the same; 0.0 and -0.0 are not.
+        let a = out(f32::from_bits(0x7fc0_0000));
+        let b = out(f32::from_bits(0x7fc0_0001));
+        assert_eq!(first_difference(&a, &b), None);
+        assert_eq!(first_difference(&out(0.0), &out(-0.0)), Some("alpha"));
+    }
+}
