@@ -273,13 +273,21 @@ impl<R: Real> Pose<R> {
             },
             Pose::Se3 { position, rotation } => {
                 let w = Vector3::new(u[3] * dt, u[4] * dt, u[5] * dt);
+                // No rotation leaves the orientation exactly as it was (and
+                // lets forward projection reuse its log maps, see
+                // `DeltaCache`).
+                let rotation = if w == Vector3::zeros() {
+                    *rotation
+                } else {
+                    orthonormalise(&mul3(&exp_so3(&w), rotation))
+                };
                 Pose::Se3 {
                     position: Vector3::new(
                         position[0] + u[0] * dt,
                         position[1] + u[1] * dt,
                         position[2] + u[2] * dt,
                     ),
-                    rotation: orthonormalise(&mul3(&exp_so3(&w), rotation)),
+                    rotation,
                 }
             }
         }
@@ -359,6 +367,49 @@ impl<R: Real> GoalSet<R> {
         &self.goals
     }
 
+    /// As [`deltas_from`](Self::deltas_from), reusing the SE(3) log maps of
+    /// the previous call when the robot's orientation is bit for bit the
+    /// same (as it is along a purely translational projection). The result
+    /// is identical to `deltas_from`.
+    pub(crate) fn deltas_from_cached(
+        &self,
+        robot: &Pose<R>,
+        cache: &mut DeltaCache<R>,
+        out: &mut [Command<R>; MAX_GOALS],
+    ) -> Result<usize, PoseError> {
+        let Pose::Se3 { position, rotation } = robot else {
+            return self.deltas_from(robot, out);
+        };
+        let hit = cache.rotation.is_some_and(|c| same_bits(&c, rotation))
+            && cache.goals == self.goals.len();
+        for (i, (slot, g)) in out.iter_mut().zip(self.goals.iter()).enumerate() {
+            let Pose::Se3 {
+                position: gp,
+                rotation: gr,
+            } = g
+            else {
+                return Err(PoseError::SpaceMismatch);
+            };
+            let w = match cache.logs.get_mut(i) {
+                Some(l) if hit => *l,
+                Some(l) => {
+                    *l = log_so3(&mul3_bt(gr, rotation));
+                    *l
+                }
+                None => log_so3(&mul3_bt(gr, rotation)),
+            };
+            let mut d = Command::<R>::zeros();
+            for k in 0..3 {
+                d[k] = gp[k] - position[k];
+                d[3 + k] = w[k];
+            }
+            *slot = d;
+        }
+        cache.rotation = Some(*rotation);
+        cache.goals = self.goals.len();
+        Ok(self.goals.len())
+    }
+
     /// The task-space differences from `robot` to every goal, written into
     /// `out` (which must hold [`MAX_GOALS`]); returns how many were written.
     pub fn deltas_from(
@@ -371,6 +422,33 @@ impl<R: Real> GoalSet<R> {
         }
         Ok(self.goals.len())
     }
+}
+
+/// The SE(3) log maps of the last `GoalSet::deltas_from_cached` call and
+/// the orientation they were computed at. Crate-private: it is only valid
+/// with the one goal set it was filled from, which forward projection
+/// guarantees.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DeltaCache<R: Real> {
+    rotation: Option<Matrix3<R>>,
+    goals: usize,
+    logs: [Vector3<R>; MAX_GOALS],
+}
+
+impl<R: Real> Default for DeltaCache<R> {
+    fn default() -> Self {
+        Self {
+            rotation: None,
+            goals: 0,
+            logs: [Vector3::zeros(); MAX_GOALS],
+        }
+    }
+}
+
+fn same_bits<R: Real>(a: &Matrix3<R>, b: &Matrix3<R>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits64() == y.to_bits64())
 }
 
 /// A kinematics model: how a velocity command in the task space moves the
@@ -454,6 +532,50 @@ mod tests {
         assert!((d[0] + 0.2).abs() < 1e-15);
         assert!((d[5] + 0.5).abs() < 1e-12);
         assert!(d[3].abs() < 1e-12 && d[4].abs() < 1e-12);
+    }
+
+    #[test]
+    fn cached_deltas_equal_fresh_ones_bit_for_bit() {
+        let r = |w: [f64; 3]| exp_so3(&Vector3::new(w[0], w[1], w[2]));
+        let goals = GoalSet::new(&[
+            Pose::Se3 {
+                position: Vector3::new(0.3, 0.1, 0.0),
+                rotation: r([0.1, 0.2, 0.3]),
+            },
+            Pose::Se3 {
+                position: Vector3::new(-0.2, 0.4, 0.1),
+                rotation: r([2.0, -1.0, 0.5]),
+            },
+        ])
+        .unwrap();
+        let mut x = Pose::Se3 {
+            position: Vector3::zeros(),
+            rotation: r([0.0, 0.5, 0.0]),
+        };
+        let mut cache = DeltaCache::default();
+        let (mut a, mut b) = ([Command::zeros(); MAX_GOALS], [Command::zeros(); MAX_GOALS]);
+        // Translate (cache hits), then rotate (misses), then translate again.
+        let mut moves = [Command::<f64>::zeros(); 3];
+        moves[0][0] = 0.2;
+        moves[1][4] = 0.3;
+        moves[2][1] = -0.1;
+        for u in moves.iter().flat_map(|u| core::iter::repeat_n(u, 4)) {
+            goals.deltas_from_cached(&x, &mut cache, &mut a).unwrap();
+            goals.deltas_from(&x, &mut b).unwrap();
+            for (da, db) in a.iter().zip(&b) {
+                for k in 0..MAX_DIMS {
+                    assert_eq!(da[k].to_bits(), db[k].to_bits());
+                }
+            }
+            x = x.step(u, 0.1);
+        }
+        // A translation leaves the orientation bit for bit unchanged.
+        let before = x;
+        let after = x.step(&moves[0], 0.1);
+        match (before, after) {
+            (Pose::Se3 { rotation: r0, .. }, Pose::Se3 { rotation: r1, .. }) => assert_eq!(r0, r1),
+            _ => panic!("space changed"),
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@
 //! the best (in particular when all modes are equal); otherwise the lowest
 //! index among the best wins.
 
-use crate::pose::Kinematics;
+use crate::pose::{DeltaCache, Kinematics};
 use crate::{
     Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
 };
@@ -184,6 +184,7 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
         let mut p = *self.p;
         let mut x = *self.state;
         let mut p_short = p;
+        let mut cache = DeltaCache::default();
         for s in 1..=long {
             let ok = projection_step(
                 self.kinematics,
@@ -193,6 +194,7 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
                 &mut p,
                 &mut x,
                 u_h,
+                &mut cache,
             );
             if !ok {
                 break;
@@ -209,8 +211,10 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
 }
 
 /// One period of forward projection (Algorithm 1, lines 6-8): update the
-/// intent at the current state, then the kinematics. False (and nothing
+/// intent at the current state, then the kinematics (`cache` keeps SE(3)
+/// log maps while the orientation does not change). False (and nothing
 /// changed) when the goals and the kinematics disagree on the space.
+#[allow(clippy::too_many_arguments)]
 fn projection_step<R: Real, K: Kinematics<R>>(
     kinematics: &K,
     goals: &GoalSet<R>,
@@ -219,10 +223,11 @@ fn projection_step<R: Real, K: Kinematics<R>>(
     p: &mut GoalDistribution<R>,
     x: &mut K::State,
     u: &Command<R>,
+    cache: &mut DeltaCache<R>,
 ) -> bool {
     let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
     let pose = kinematics.pose(x);
-    let Ok(n) = goals.deltas_from(&pose, &mut deltas) else {
+    let Ok(n) = goals.deltas_from_cached(&pose, cache, &mut deltas) else {
         return false;
     };
     let n_dims = kinematics.space().n_dims();
@@ -347,6 +352,7 @@ pub struct SelectionJob<R: Real, S: Copy> {
     total: R,
     scores: [R; MAX_MODES],
     per_dim: [R; MAX_DIMS],
+    cache: DeltaCache<R>,
 }
 
 impl<R: Real, S: Copy> SelectionJob<R, S> {
@@ -367,6 +373,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             total: R::zero(),
             scores: [R::zero(); MAX_MODES],
             per_dim: [R::zero(); MAX_DIMS],
+            cache: DeltaCache::default(),
         }
     }
 
@@ -520,6 +527,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             &mut self.p,
             &mut self.x,
             u,
+            &mut self.cache,
         );
         if !ok {
             self.step = 0;

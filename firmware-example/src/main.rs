@@ -28,8 +28,24 @@ mod target {
                     hprintln!("replay {}: PASS runs={} ticks={}", name, runs, ticks);
                     ticks
                 }
-                other => {
-                    hprintln!("replay {}: FAIL {:?}", name, other);
+                Verdict::Mismatch { run, tick, field } => {
+                    hprintln!(
+                        "replay {}: FAIL mismatch run={} tick={} field={}",
+                        name,
+                        run,
+                        tick,
+                        field
+                    );
+                    debug::exit(debug::EXIT_FAILURE);
+                    0
+                }
+                Verdict::Rejected { run, tick } => {
+                    hprintln!("replay {}: FAIL rejected run={} tick={}", name, run, tick);
+                    debug::exit(debug::EXIT_FAILURE);
+                    0
+                }
+                Verdict::Corrupt { offset } => {
+                    hprintln!("replay {}: FAIL corrupt frame at byte {}", name, offset);
                     debug::exit(debug::EXIT_FAILURE);
                     0
                 }
@@ -160,8 +176,10 @@ mod target {
         use cortex_m_semihosting::{debug, hprintln};
 
         #[panic_handler]
-        fn panic(info: &PanicInfo) -> ! {
-            hprintln!("replay: PANIC {}", info);
+        fn panic(_info: &PanicInfo) -> ! {
+            // No message formatting: it would cost flash for a path the core
+            // never takes (it does not panic).
+            hprintln!("replay: FAIL panic");
             debug::exit(debug::EXIT_FAILURE);
             #[allow(clippy::empty_loop)]
             loop {}
