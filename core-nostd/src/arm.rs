@@ -520,6 +520,48 @@ mod tests {
     }
 
     #[test]
+    fn a_seven_joint_arm_works_through_the_same_code() {
+        // The MICO with an extra wrist roll at the tip: 7 joints, 6-D task
+        // space, redundant. Its Jacobian still matches finite differences and
+        // DLS still tracks a small twist.
+        let m = mico::<f64>();
+        let mut links = [m.links[0]; 7];
+        links[..6].copy_from_slice(&m.links);
+        links[6] = DhLink {
+            alpha: 0.0,
+            a: 0.0,
+            d: 0.05,
+            offset: 0.0,
+            sign: 1.0,
+        };
+        let mut limits = [m.limits[0]; 7];
+        limits[..6].copy_from_slice(&m.limits);
+        let arm = Arm {
+            links,
+            limits,
+            damping: 0.05,
+        };
+        arm.check().unwrap();
+        let q0 = Joints::<f64, 7>::from_column_slice(
+            &[250.0, 170.0, 70.0, 40.0, -60.0, 20.0, 30.0].map(f64::to_radians),
+        );
+        let j = arm.jacobian(&q0);
+        let (p0, _) = arm.forward(&q0);
+        for i in 0..7 {
+            let mut q1 = q0;
+            q1[i] += 1e-6;
+            let (p1, _) = arm.forward(&q1);
+            for k in 0..3 {
+                assert!((j[(k, i)] - (p1[k] - p0[k]) / 1e-6).abs() < 1e-5);
+            }
+        }
+        let mut u = Command::zeros();
+        u[1] = 0.02;
+        let achieved = arm.jacobian(&q0) * arm.joint_rates(&q0, &u);
+        assert!((achieved[1] - 0.02).abs() < 2e-3, "{achieved}");
+    }
+
+    #[test]
     fn cholesky_hand_worked() {
         let mut a = [[0.0f64; 6]; 6];
         for (i, row) in a.iter_mut().enumerate() {

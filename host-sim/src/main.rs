@@ -423,6 +423,37 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
         "projected default study (5000 trials x 4 spaces x 4 schemes): {:.1} s",
         total * 5000.0 / f64::from(trials)
     );
+    use host_sim::arm_study::{ArmConfig, ArmTrial, Task, run_arm};
+    let ac = ArmConfig::default();
+    let arm = intent_core::arm::mico::<f64>();
+    let mut arm_total = 0.0;
+    for task in Task::ALL {
+        let setups: Vec<ArmTrial> = (0..trials)
+            .map(|i| ArmTrial::draw(&ac, &arm, task, i))
+            .collect::<Result<_>>()?;
+        for scheme in SelectionScheme::STUDY {
+            let t0 = Instant::now();
+            pool.install(|| {
+                setups
+                    .par_iter()
+                    .map(|t| run_arm(&ac, &arm, t, scheme).map(|_| ()))
+                    .collect::<Result<Vec<()>>>()
+            })?;
+            let dt = t0.elapsed().as_secs_f64();
+            arm_total += dt;
+            println!(
+                "arm {:<22} {:<6} {:>9.0} {:>10.3}",
+                task.name(),
+                scheme.abbreviation(),
+                f64::from(trials) / dt,
+                1000.0 * dt / f64::from(trials)
+            );
+        }
+    }
+    println!(
+        "projected default arm study (1000 trials x 2 tasks x 4 schemes): {:.1} s",
+        arm_total * 1000.0 / f64::from(trials)
+    );
     Ok(())
 }
 
