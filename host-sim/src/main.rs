@@ -381,7 +381,6 @@ fn trial(c: &StudyConfig, space: SpaceName, index: u32, out: &Path) -> Result<()
 }
 
 fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
-    use rayon::prelude::*;
     if trials == 0 {
         bail!("--trials must be at least 1");
     }
@@ -394,30 +393,15 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
         "{} threads, {trials} trials per space and scheme (paper preset)",
         pool.current_num_threads()
     );
-    println!("space  scheme  trials/s   ms/trial");
+    println!("space                      scheme  trials/s   ms/trial");
     let mut total = 0.0;
     for space in intent_core::Space::ALL {
         let setups: Vec<world::TrialSetup> = (0..trials)
             .map(|i| world::TrialSetup::draw(&c, space, i))
             .collect::<Result<_>>()?;
-        for scheme in SelectionScheme::STUDY {
-            let t0 = Instant::now();
-            pool.install(|| {
-                setups
-                    .par_iter()
-                    .map(|s| world::run(&c, s, scheme, false).map(|_| ()))
-                    .collect::<Result<Vec<()>>>()
-            })?;
-            let dt = t0.elapsed().as_secs_f64();
-            total += dt;
-            println!(
-                "{:<6} {:<6} {:>9.0} {:>10.3}",
-                space.name(),
-                scheme.abbreviation(),
-                f64::from(trials) / dt,
-                1000.0 * dt / f64::from(trials)
-            );
-        }
+        total += time_schemes(&pool, space.name(), &setups, |s, scheme| {
+            world::run(&c, s, scheme, false).map(|_| ())
+        })?;
     }
     println!(
         "projected default study (5000 trials x 4 spaces x 4 schemes): {:.1} s",
@@ -431,30 +415,48 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
         let setups: Vec<ArmTrial> = (0..trials)
             .map(|i| ArmTrial::draw(&ac, &arm, task, i))
             .collect::<Result<_>>()?;
-        for scheme in SelectionScheme::STUDY {
-            let t0 = Instant::now();
-            pool.install(|| {
-                setups
-                    .par_iter()
-                    .map(|t| run_arm(&ac, &arm, t, scheme).map(|_| ()))
-                    .collect::<Result<Vec<()>>>()
-            })?;
-            let dt = t0.elapsed().as_secs_f64();
-            arm_total += dt;
-            println!(
-                "arm {:<22} {:<6} {:>9.0} {:>10.3}",
-                task.name(),
-                scheme.abbreviation(),
-                f64::from(trials) / dt,
-                1000.0 * dt / f64::from(trials)
-            );
-        }
+        let label = format!("arm {}", task.name());
+        arm_total += time_schemes(&pool, &label, &setups, |t, scheme| {
+            run_arm(&ac, &arm, t, scheme).map(|_| ())
+        })?;
     }
     println!(
         "projected default arm study (1000 trials x 2 tasks x 4 schemes): {:.1} s",
         arm_total * 1000.0 / f64::from(trials)
     );
     Ok(())
+}
+
+/// Times every study scheme over `setups` on `pool`, prints a row per scheme
+/// and returns the seconds spent.
+fn time_schemes<T: Sync>(
+    pool: &rayon::ThreadPool,
+    label: &str,
+    setups: &[T],
+    run: impl Fn(&T, SelectionScheme) -> Result<()> + Sync,
+) -> Result<f64> {
+    use rayon::prelude::*;
+    let mut total = 0.0;
+    for scheme in SelectionScheme::STUDY {
+        let t0 = Instant::now();
+        pool.install(|| {
+            setups
+                .par_iter()
+                .map(|t| run(t, scheme))
+                .collect::<Result<Vec<()>>>()
+        })?;
+        let dt = t0.elapsed().as_secs_f64();
+        total += dt;
+        let n = setups.len() as f64;
+        println!(
+            "{:<26} {:<6} {:>9.0} {:>10.3}",
+            label,
+            scheme.abbreviation(),
+            n / dt,
+            1000.0 * dt / n
+        );
+    }
+    Ok(total)
 }
 
 fn fk(deg: &[f64]) -> Result<()> {
