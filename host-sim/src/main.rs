@@ -10,6 +10,27 @@ use intent_core::SelectionScheme;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `println!` that ends the program quietly when stdout is closed (a pager
+/// or `head` that has read enough), instead of panicking on the broken pipe.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($t)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same behaviour as `say!`.
+macro_rules! say_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($t)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 #[derive(Parser, Debug)]
 #[command(
     name = "host-sim",
@@ -216,7 +237,7 @@ fn run() -> Result<()> {
                     },
                 ],
             )?;
-            println!(
+            say!(
                 "golden: f32 {runs32} runs, {t32} ticks, {n32} bytes; f64 {runs64} runs, {t64} ticks, {n64} bytes -> {}",
                 out.display()
             );
@@ -238,7 +259,7 @@ fn run() -> Result<()> {
             if !print_default {
                 bail!("nothing to do: pass --print-default");
             }
-            print!("{}", StudyConfig::preset(preset).to_toml());
+            say_raw!("{}", StudyConfig::preset(preset).to_toml());
             Ok(())
         }
     }
@@ -286,8 +307,8 @@ fn study(a: StudyArgs, quiet: bool) -> Result<()> {
         artifacts.push(Artifact { name, bytes });
     }
     let written = write_all(&a.out, &artifacts)?;
-    print!("{}", console_summary(&stats));
-    println!(
+    say_raw!("{}", console_summary(&stats));
+    say!(
         "{} trials x {} schemes in {:.2} s ({:.0} trial-schemes/s); wrote {} files to {}",
         rows.len() / 4,
         4,
@@ -364,9 +385,9 @@ fn trial(c: &StudyConfig, space: SpaceName, index: u32, out: &Path) -> Result<()
         }))?,
     });
     write_all(out, &artifacts)?;
-    println!("{caption}");
+    say!("{caption}");
     for o in &outcomes {
-        println!(
+        say!(
             "  {:<4} steps {:>3} reached {:<5} onset {:.3} assistance {:.3} accuracy {:.3}",
             o.scheme.abbreviation(),
             o.steps,
@@ -376,7 +397,7 @@ fn trial(c: &StudyConfig, space: SpaceName, index: u32, out: &Path) -> Result<()
             o.accuracy
         );
     }
-    println!("wrote {}", out.display());
+    say!("wrote {}", out.display());
     Ok(())
 }
 
@@ -389,11 +410,11 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
         .build()
         .context("cannot start worker threads")?;
     let c = StudyConfig::preset(Preset::Paper);
-    println!(
+    say!(
         "{} threads, {trials} trials per space and scheme (paper preset)",
         pool.current_num_threads()
     );
-    println!("space                      scheme  trials/s   ms/trial");
+    say!("space                      scheme  trials/s   ms/trial");
     let mut total = 0.0;
     for space in intent_core::Space::ALL {
         let setups: Vec<world::TrialSetup> = (0..trials)
@@ -403,7 +424,7 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
             world::run(&c, s, scheme, false).map(|_| ())
         })?;
     }
-    println!(
+    say!(
         "projected default study (5000 trials x 4 spaces x 4 schemes): {:.1} s",
         total * 5000.0 / f64::from(trials)
     );
@@ -420,7 +441,7 @@ fn bench(trials: u32, threads: Option<usize>) -> Result<()> {
             run_arm(&ac, &arm, t, scheme).map(|_| ())
         })?;
     }
-    println!(
+    say!(
         "projected default arm study (1000 trials x 2 tasks x 4 schemes): {:.1} s",
         arm_total * 1000.0 / f64::from(trials)
     );
@@ -448,7 +469,7 @@ fn time_schemes<T: Sync>(
         let dt = t0.elapsed().as_secs_f64();
         total += dt;
         let n = setups.len() as f64;
-        println!(
+        say!(
             "{:<26} {:<6} {:>9.0} {:>10.3}",
             label,
             scheme.abbreviation(),
@@ -473,7 +494,7 @@ fn fk(deg: &[f64]) -> Result<()> {
     let q = intent_core::arm::Joints::<f64, 6>::from_iterator(deg.iter().map(|d| d.to_radians()));
     let (p, r) = arm.forward(&q);
     let rows: Vec<[f64; 3]> = (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect();
-    println!(
+    say!(
         "{}",
         serde_json::json!({"position": [p[0], p[1], p[2]], "rotation": rows})
     );
@@ -535,7 +556,7 @@ fn arm(
         for m in study::METRICS {
             if let Some(s) = metrics.get(m) {
                 let med = |k: &str| s.schemes.get(k).map_or(f64::NAN, |x| x.median);
-                println!(
+                say!(
                     "{task:<23} {m:<17} GRD {:.3} ENT {:.3} KL {:.3} HEU {:.3}  KL vs GRD p = {:.2e}",
                     med("GRD"),
                     med("ENT"),
@@ -546,7 +567,7 @@ fn arm(
             }
         }
     }
-    println!(
+    say!(
         "{} arm trials x 4 schemes in {:.2} s; wrote {} files to {}",
         rows.len() / 4,
         seconds,
