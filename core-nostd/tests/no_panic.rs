@@ -132,6 +132,7 @@ proptest! {
         goal_poses in prop::collection::vec(pose(Space::R2), 1..=8),
         start_seed in pose(Space::R2),
         inputs in prop::collection::vec((command(any_f64()), any::<bool>()), 1..12),
+        budget in prop_oneof![Just(0u32), 1u32..40],
     ) {
         // Re-space the generated R2 poses into `sp` by their coordinates.
         let lift = |p: &Pose<f64>| {
@@ -151,6 +152,7 @@ proptest! {
         let start = lift(&start_seed);
         let mut cfg = ControllerConfig::paper(inf, scheme);
         cfg.select_every = 1;
+        cfg.selection_budget = budget;
         cfg.selection.horizon_steps = 3;
         cfg.selection.heuristic_long_steps = 4;
         let modes = ModeSet::singles(sp.n_dims()).unwrap();
@@ -158,7 +160,7 @@ proptest! {
         let mut x = start;
         for (u, corrupt_state) in inputs {
             let state = if corrupt_state { Pose::R2(Vector2::new(f64::NAN, 0.0)) } else { x };
-            let before = (*c.distribution(), c.mode(), c.ticks());
+            let before = (*c.distribution(), c.mode(), c.ticks(), c.selecting());
             match c.tick(&u, &state) {
                 Ok(out) => {
                     prop_assert!(sums_to_one(&out.distribution));
@@ -166,7 +168,7 @@ proptest! {
                     prop_assert!((0.0..=1.0).contains(&out.alpha));
                     x = x.step(&out.command, 0.1);
                 }
-                Err(_) => prop_assert_eq!(before, (*c.distribution(), c.mode(), c.ticks())),
+                Err(_) => prop_assert_eq!(before, (*c.distribution(), c.mode(), c.ticks(), c.selecting())),
             }
         }
     }
