@@ -87,12 +87,33 @@ fn core_fk_matches_matrix_products() {
 }
 
 #[test]
-fn candle_pose_by_hand() {
-    // J2 = J3 = 180 deg and the wrist at zero: links 1-3 stack vertically,
-    // so the position is the oracle's, and the height exceeds D1 + D2 + d4b
-    // (the rigid part) with the tool pointing straight up.
-    let t = oracle(&[0.0, 180f64.to_radians(), 180f64.to_radians(), 0.0, 0.0, 0.0]);
-    let k = (std::f64::consts::PI / 6.0).sin() / (std::f64::consts::PI / 3.0).sin();
-    assert!(t[(2, 3)] > 0.2755 + 0.29 + 0.1233 + k * 0.0741);
-    assert!((t[(2, 2)] - 1.0).abs() < 1e-12);
+fn candle_and_zero_poses_by_hand() {
+    // q = (0, 180, 180, 0, 0, 0) deg, the arm pointing straight up. Worked
+    // through the DH rows by hand: links 1-3 stack vertically (frame 3 at
+    // (0, -e2, D1 + D2), its z axis pointing down), the two 60-degree wrist
+    // joints then tilt the wrist offset d5b by 30 degrees from vertical (so
+    // it moves sin 60 d5b along y and cos 60 d5b up) and the tool axis ends
+    // vertical again. Tip: (0, -e2 + sin60 d5b, D1 + D2 + d4b + cos60 d5b +
+    // d6b); rotation columns x = (0, -1, 0), y = (1, 0, 0), z = (0, 0, 1).
+    use std::f64::consts::PI;
+    let (d1, d2, d3, d4, d5, d6, e2) = (0.2755, 0.2900, 0.1233, 0.0741, 0.0741, 0.1600, 0.0070);
+    let k = (PI / 6.0).sin() / (PI / 3.0).sin();
+    let (d4b, d5b, d6b) = (d3 + k * d4, k * (d4 + d5), k * d5 + d6);
+    let expect = [
+        0.0,
+        -e2 + (PI / 3.0).sin() * d5b,
+        d1 + d2 + d4b + 0.5 * d5b + d6b,
+    ];
+    let arm = mico::<f64>();
+    let q = [0.0, PI, PI, 0.0, 0.0, 0.0];
+    let (p, r) = arm.forward(&Joints::from_column_slice(&q));
+    for i in 0..3 {
+        assert!((p[i] - expect[i]).abs() < 1e-12, "{p} vs {expect:?}");
+    }
+    let rot = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!((r[(i, j)] - rot[i][j]).abs() < 1e-12, "{r}");
+        }
+    }
 }
