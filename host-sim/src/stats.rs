@@ -1,6 +1,8 @@
 //! Statistics of the study: quartiles, Kruskal-Wallis with tie correction,
 //! Tukey-Kramer comparisons of mean ranks (as MATLAB's `multcompare` does on
-//! `kruskalwallis` statistics), and the Wilcoxon rank-sum test.
+//! `kruskalwallis` statistics), the Wilcoxon rank-sum test, and for paired
+//! data Friedman's test, the Wilcoxon signed-rank test with Holm's
+//! correction, the exact McNemar test and Wilson intervals.
 
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -151,35 +153,61 @@ pub fn kruskal_wallis(groups: &[(&str, &[f64])]) -> (KruskalWallis, Vec<Pairwise
                 a: groups[i].0.to_string(),
                 b: groups[j].0.to_string(),
                 mean_rank_difference: diff,
-                p: (1.0 - studentized_range_cdf(q, k)).clamp(0.0, 1.0),
+                p: studentized_range_sf(q, k),
             });
         }
     }
     (KruskalWallis { h, df, p }, pairs)
 }
 
-/// CDF of the studentized range of `k` standard normals (infinite degrees of
-/// freedom): `P(Q <= q) = k int phi(z) [Phi(z) - Phi(z - q)]^(k-1) dz`,
-/// by composite Simpson's rule on `[-8, 8 + q]` with 2000 panels (absolute
-/// error below 1e-9 for `k <= 10`, checked against published tables).
-pub fn studentized_range_cdf(q: f64, k: usize) -> f64 {
-    if q.is_nan() || q <= 0.0 || k < 2 {
-        return 0.0;
+/// Upper tail of the studentized range of `k` standard normals (infinite
+/// degrees of freedom), `P(Q > q)`, computed directly so that small
+/// p-values keep their digits. With `a = Phi(z)`, `b = Phi(z) - Phi(z - q)`,
+/// `P(Q > q) = k int phi(z) (a^(k-1) - b^(k-1)) dz`, and the difference is
+/// expanded as `(a - b) sum_j a^j b^(k-2-j)` with `a - b = Phi(z - q)`, so no
+/// two nearly equal numbers are subtracted. Composite Simpson's rule on
+/// `[-8, 8 + q]` with 2000 panels (absolute error below 1e-9 for `k <= 10`;
+/// relative error below 1e-6 down to 1e-300, checked against the `k = 2`
+/// closed form `erfc(q / 2)`).
+pub fn studentized_range_sf(q: f64, k: usize) -> f64 {
+    if q.is_nan() || k < 2 {
+        return f64::NAN;
+    }
+    if q <= 0.0 {
+        return 1.0;
     }
     let Ok(normal) = Normal::new(0.0, 1.0) else {
         return f64::NAN;
     };
     let phi = |z: f64| (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt();
-    let f = |z: f64| phi(z) * (normal.cdf(z) - normal.cdf(z - q)).powi(k as i32 - 1);
-    let (a, b) = (-8.0, 8.0 + q);
+    let f = |z: f64| {
+        let a = normal.cdf(z);
+        let lower = normal.cdf(z - q);
+        let b = (a - lower).max(0.0);
+        let mut sum = 0.0;
+        for j in 0..(k - 1) {
+            sum += a.powi(j as i32) * b.powi((k - 2 - j) as i32);
+        }
+        phi(z) * lower * sum
+    };
+    let (lo, hi) = (-8.0, 8.0 + q);
     let m = 2000;
-    let h = (b - a) / m as f64;
-    let mut s = f(a) + f(b);
+    let h = (hi - lo) / m as f64;
+    let mut s = f(lo) + f(hi);
     for i in 1..m {
-        let z = a + h * i as f64;
+        let z = lo + h * i as f64;
         s += if i % 2 == 1 { 4.0 } else { 2.0 } * f(z);
     }
     (k as f64 * s * h / 3.0).clamp(0.0, 1.0)
+}
+
+/// CDF of the studentized range, `1 - P(Q > q)` (see
+/// [`studentized_range_sf`]); use the upper tail for p-values.
+pub fn studentized_range_cdf(q: f64, k: usize) -> f64 {
+    if q.is_nan() || q <= 0.0 || k < 2 {
+        return 0.0;
+    }
+    1.0 - studentized_range_sf(q, k)
 }
 
 /// Wilcoxon rank-sum (Mann-Whitney U) test result.
@@ -212,10 +240,207 @@ pub fn rank_sum(a: &[f64], b: &[f64]) -> RankSum {
     } else {
         0.0
     };
-    let p = Normal::new(0.0, 1.0)
+    RankSum {
+        u,
+        z,
+        p: two_sided_normal_p(z),
+    }
+}
+
+/// Friedman test result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Friedman {
+    /// The tie-corrected chi-square statistic.
+    pub chi2: f64,
+    /// Degrees of freedom, treatments - 1.
+    pub df: usize,
+    /// Upper-tail chi-square p-value.
+    pub p: f64,
+}
+
+/// Friedman's test of `k` paired treatments over `n` blocks:
+/// `columns[j][i]` is treatment j in block i (every column as long as the
+/// first). Ranks within each block (mid-ranks for ties),
+/// `chi2 = (12 / (n k (k + 1)) sum_j R_j^2 - 3 n (k + 1)) / C` with the tie
+/// correction `C = 1 - sum (t^3 - t) / (n k (k^2 - 1))`, as
+/// `scipy.stats.friedmanchisquare` computes it.
+pub fn friedman(columns: &[&[f64]]) -> Friedman {
+    let k = columns.len();
+    let n = columns.first().map_or(0, |c| c.len());
+    let df = k.saturating_sub(1);
+    if k < 2 || n == 0 || columns.iter().any(|c| c.len() != n) {
+        return Friedman {
+            chi2: 0.0,
+            df,
+            p: 1.0,
+        };
+    }
+    let mut rank_sums = vec![0.0; k];
+    let mut tie_sum = 0.0;
+    let mut block = vec![0.0; k];
+    for i in 0..n {
+        for (b, c) in block.iter_mut().zip(columns) {
+            *b = c[i];
+        }
+        let (r, t) = ranks(&block);
+        tie_sum += t;
+        for (s, x) in rank_sums.iter_mut().zip(&r) {
+            *s += x;
+        }
+    }
+    let (nf, kf) = (n as f64, k as f64);
+    let ss: f64 = rank_sums.iter().map(|r| r * r).sum();
+    let raw = 12.0 / (nf * kf * (kf + 1.0)) * ss - 3.0 * nf * (kf + 1.0);
+    let c = 1.0 - tie_sum / (nf * kf * (kf * kf - 1.0));
+    let chi2 = if c > 0.0 { (raw / c).max(0.0) } else { 0.0 };
+    Friedman {
+        chi2,
+        df,
+        p: chi_square_sf(chi2, df),
+    }
+}
+
+fn chi_square_sf(x: f64, df: usize) -> f64 {
+    if df == 0 || !x.is_finite() {
+        return if x.is_finite() { 1.0 } else { 0.0 };
+    }
+    ChiSquared::new(df as f64).map_or(f64::NAN, |c| c.sf(x.max(0.0)))
+}
+
+/// Two-sided normal tail `2 P(Z > |z|)`, computed from the upper tail.
+pub fn two_sided_normal_p(z: f64) -> f64 {
+    Normal::new(0.0, 1.0)
         .map_or(f64::NAN, |nd| 2.0 * nd.sf(z.abs()))
-        .min(1.0);
-    RankSum { u, z, p }
+        .min(1.0)
+}
+
+/// Wilcoxon signed-rank test result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SignedRank {
+    /// `W+`: the sum of the ranks of the positive differences `a - b`.
+    pub w: f64,
+    /// Non-zero differences (the pairs the test uses).
+    pub n: usize,
+    /// Normal-approximation z, tie- and continuity-corrected; positive when
+    /// `a` tends to be larger.
+    pub z: f64,
+    /// Two-sided p-value.
+    pub p: f64,
+}
+
+/// -1, 0 or 1 (`f64::signum` gives 1 for 0).
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The difference `a - b` of one pair, with equal infinities (two
+/// "never"s) a tie rather than NaN.
+pub fn paired_difference(a: f64, b: f64) -> f64 {
+    if a == b { 0.0 } else { a - b }
+}
+
+/// Two-sided Wilcoxon signed-rank test of paired samples, normal
+/// approximation. Zero differences are dropped (Wilcoxon's method, scipy's
+/// `zero_method = "wilcox"`); the non-zero `|d|` get mid-ranks;
+/// `mu = n (n + 1) / 4`, `sigma^2 = n (n + 1) (2 n + 1) / 24 - sum (t^3 - t) / 48`,
+/// `z = (W+ - mu -+ 1/2) / sigma` (continuity correction toward zero).
+/// Infinite values are allowed (an outcome that never happened): they rank
+/// above every finite difference.
+pub fn signed_rank(a: &[f64], b: &[f64]) -> SignedRank {
+    let d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(&x, &y)| paired_difference(x, y))
+        .filter(|d| *d != 0.0 && !d.is_nan())
+        .collect();
+    let n = d.len();
+    if n == 0 {
+        return SignedRank {
+            w: 0.0,
+            n,
+            z: 0.0,
+            p: 1.0,
+        };
+    }
+    let abs: Vec<f64> = d.iter().map(|x| x.abs()).collect();
+    let (r, tie_sum) = ranks(&abs);
+    let w: f64 = r
+        .iter()
+        .zip(&d)
+        .filter(|(_, x)| **x > 0.0)
+        .map(|(r, _)| r)
+        .sum();
+    let nf = n as f64;
+    let mu = nf * (nf + 1.0) / 4.0;
+    let var = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - tie_sum / 48.0;
+    let diff = w - mu;
+    let z = if var > 0.0 {
+        (diff - 0.5 * sign(diff)) / var.sqrt()
+    } else {
+        0.0
+    };
+    SignedRank {
+        w,
+        n,
+        z,
+        p: two_sided_normal_p(z),
+    }
+}
+
+/// Holm's step-down adjustment of `p` (same order as given):
+/// `p_(i) -> max_{j <= i} min(1, (m - j + 1) p_(j))` over the ascending order.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let m = p.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let mut out = vec![1.0; m];
+    let mut running: f64 = 0.0;
+    for (j, &i) in order.iter().enumerate() {
+        let adj = ((m - j) as f64 * p[i]).min(1.0);
+        running = running.max(adj);
+        out[i] = running;
+    }
+    out
+}
+
+/// Exact McNemar test: of the discordant pairs, `b` favour the first
+/// condition and `c` the second; under the null each is `Binomial(b + c,
+/// 1/2)`, and the two-sided p is `min(1, 2 P(X <= min(b, c)))`, summed
+/// directly from the lower tail (no `1 - cdf`).
+pub fn mcnemar_exact(b: u64, c: u64) -> f64 {
+    let n = b + c;
+    if n == 0 {
+        return 1.0;
+    }
+    let k = b.min(c);
+    let ln_half_n = n as f64 * std::f64::consts::LN_2;
+    let ln_choose = |i: u64| statrs::function::factorial::ln_binomial(n, i);
+    // Sum in log space from the largest term (i = k) down.
+    let terms: Vec<f64> = (0..=k).map(|i| ln_choose(i) - ln_half_n).collect();
+    let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let s: f64 = terms.iter().map(|t| (t - top).exp()).sum();
+    (2.0 * (top + s.ln()).exp()).min(1.0)
+}
+
+/// Wilson score interval of a proportion `x / n` at 95 % (`z = 1.96`):
+/// `(p + z^2/2n -+ z sqrt(p (1 - p)/n + z^2/4n^2)) / (1 + z^2/n)`.
+/// `(0, 1)` when `n = 0`.
+pub fn wilson_95(x: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054;
+    let (nf, p) = (n as f64, x as f64 / n as f64);
+    let denom = 1.0 + z * z / nf;
+    let centre = (p + z * z / (2.0 * nf)) / denom;
+    let half = z / denom * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
 #[cfg(test)]
@@ -302,5 +527,124 @@ mod tests {
         assert_eq!(r.u, 4.5);
         let sigma = (30.0f64 / 12.0 * (12.0 - 18.0 / 110.0)).sqrt();
         assert!((r.z - (4.5 - 15.0 + 0.5) / sigma).abs() < 1e-12);
+    }
+
+    #[test]
+    fn studentized_range_upper_tail_keeps_small_p() {
+        // k = 2: Q = |X - Y| with X, Y standard normal, so
+        // P(Q > q) = 2 Phi(-q / sqrt 2) = erfc(q / 2); erfc(6) and erfc(15)
+        // from scipy.special.erfc (2.1519736712498913e-17,
+        // 7.212994172451209e-100). The old 1 - cdf floored at ~1e-11.
+        for (q, exact) in [
+            (12.0, 2.151_973_671_249_891_3e-17),
+            (30.0, 7.212_994_172_451_209e-100),
+        ] {
+            let p = studentized_range_sf(q, 2);
+            assert!(((p - exact) / exact).abs() < 1e-6, "q {q}: {p:e}");
+        }
+        // k = 4, q = 8: scipy.stats.studentized_range.sf(8, 4, inf)
+        // = 9.235490139314351e-08.
+        let p = studentized_range_sf(8.0, 4);
+        assert!(
+            ((p - 9.235_490_139_314_351e-8) / 9.235e-8).abs() < 1e-4,
+            "{p:e}"
+        );
+        assert_eq!(studentized_range_sf(0.0, 4), 1.0);
+    }
+
+    #[test]
+    fn friedman_matches_scipy_reference() {
+        // scipy.stats.friedmanchisquare documentation example (pulse before,
+        // immediately after and five minutes after exercise):
+        // statistic 10.57142857142857, p 0.005063414171757498.
+        let before = [72.0, 96.0, 88.0, 92.0, 74.0, 76.0, 82.0];
+        let after = [120.0, 120.0, 132.0, 120.0, 101.0, 96.0, 112.0];
+        let five = [76.0, 95.0, 104.0, 96.0, 84.0, 72.0, 76.0];
+        let f = friedman(&[&before, &after, &five]);
+        assert!((f.chi2 - 10.571_428_571_428_57).abs() < 1e-12, "{f:?}");
+        assert!((f.p - 0.005_063_414_171_757_498).abs() < 1e-12);
+        assert_eq!(f.df, 2);
+        // Ties within blocks (scipy: 2.3333333333333335, 0.3114032239145977).
+        let f = friedman(&[
+            &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+            &[1.0, 3.0, 2.0, 4.0, 6.0, 6.0],
+            &[2.0, 2.0, 3.0, 5.0, 5.0, 7.0],
+        ]);
+        assert!((f.chi2 - 2.333_333_333_333_333_5).abs() < 1e-12, "{f:?}");
+        assert!((f.p - 0.311_403_223_914_597_7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn signed_rank_matches_scipy_reference() {
+        // scipy.stats.wilcoxon documentation example (Fisher's height
+        // differences), zero_method = "wilcox", correction = True, method =
+        // "approx": min(W+, W-) = 24, z = -2.01626451157708, p =
+        // 0.043772323763041174. Here W+ = 120 - 24 = 96 and z is positive
+        // (a - b tends positive).
+        let d = [
+            6.0, 8.0, 14.0, 16.0, 23.0, 24.0, 28.0, 29.0, 41.0, -48.0, 49.0, 56.0, 60.0, -67.0,
+            75.0,
+        ];
+        let zeros = [0.0; 15];
+        let t = signed_rank(&d, &zeros);
+        assert_eq!(t.w, 96.0);
+        assert_eq!(t.n, 15);
+        assert!((t.z - 2.016_264_511_577_08).abs() < 1e-12, "{t:?}");
+        // statrs' normal tail agrees with scipy's to about 5e-11 relative.
+        assert!((t.p - 0.043_772_323_763_041_174).abs() < 1e-10);
+        // Ties and a zero difference (dropped): scipy p 0.04982694960050394.
+        let x = [1.0, 2.0, 2.0, 3.0, 5.0, 0.0, 4.0, 4.0];
+        let y = [0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0];
+        let t = signed_rank(&x, &y);
+        assert_eq!(t.n, 7);
+        assert!((t.p - 0.049_826_949_600_503_94).abs() < 1e-10, "{t:?}");
+        // Two "never"s are a tie; "never" against a time is a difference.
+        let inf = f64::INFINITY;
+        let t = signed_rank(&[inf, inf, 1.0], &[inf, 2.0, 3.0]);
+        assert_eq!(t.n, 2);
+        assert_eq!(t.w, 2.0); // +inf ranks above |1 - 3|
+    }
+
+    #[test]
+    fn holm_hand_worked() {
+        // p = (0.01, 0.04, 0.03): ascending 0.01, 0.03, 0.04 times 3, 2, 1
+        // = 0.03, 0.06, 0.04 -> monotone 0.03, 0.06, 0.06.
+        let h = holm(&[0.01, 0.04, 0.03]);
+        let expect = [0.03, 0.06, 0.06];
+        for (a, b) in h.iter().zip(expect) {
+            assert!((a - b).abs() < 1e-15, "{h:?}");
+        }
+        assert_eq!(holm(&[0.9, 0.8]), vec![1.0, 1.0]);
+    }
+
+    #[test]
+    fn mcnemar_exact_matches_binomial_test() {
+        // scipy.stats.binomtest(3, 17, 0.5).pvalue = 0.012725830078125
+        // (= 2 * 1177 / 2^17 exactly), binomtest(2, 40) = 1.4933903003111482e-09,
+        // binomtest(0, 400) = 7.745183829698637e-121 (= 2^-399).
+        assert!((mcnemar_exact(3, 14) - 0.012_725_830_078_125).abs() < 1e-15);
+        assert!((mcnemar_exact(38, 2) / 1.493_390_300_311_148_2e-9 - 1.0).abs() < 1e-9);
+        assert!((mcnemar_exact(0, 400) / 7.745_183_829_698_637e-121 - 1.0).abs() < 1e-9);
+        assert_eq!(mcnemar_exact(5, 5), 1.0);
+        assert_eq!(mcnemar_exact(0, 0), 1.0);
+    }
+
+    #[test]
+    fn wilson_matches_newcombe_table() {
+        // Newcombe (1998), Statistics in Medicine 17:857, Table I, method 3:
+        // 81/263 -> 0.2553-0.3662; 15/148 -> 0.0624-0.1605; 0/20 ->
+        // 0-0.1611; 1/29 -> 0.0061-0.1718.
+        for (x, n, lo, hi) in [
+            (81, 263, 0.2553, 0.3662),
+            (15, 148, 0.0624, 0.1605),
+            (0, 20, 0.0, 0.1611),
+            (1, 29, 0.0061, 0.1718),
+        ] {
+            let (a, b) = wilson_95(x, n);
+            assert!(
+                (a - lo).abs() < 5e-5 && (b - hi).abs() < 5e-5,
+                "{x}/{n}: {a} {b}"
+            );
+        }
     }
 }
