@@ -1,11 +1,15 @@
 //! The study configuration: every parameter of the core and of the world,
 //! one TOML file, two presets.
 
+use crate::catalog::Condition;
+pub use crate::episode::StopRule;
+pub use crate::user::UserModel;
 use anyhow::{Context, Result, bail};
 use intent_core::{
     AlphaRamp, Autonomy, BayesParams, ControlMode, ControllerConfig, DnfParams, Inference,
     Likelihood, ModeSet, SelectionParams, SelectionScheme, Space,
 };
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -17,55 +21,6 @@ pub enum Preset {
     Paper,
     /// The values in the authors' public simulation code.
     AuthorsCode,
-}
-
-/// How the simulated user chooses a command in the current mode.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
-pub enum UserModel {
-    /// The paper's user (§V-B3): the vertex of `U^m` best aligned with the
-    /// direction to the intended goal. A dimension on which the robot is
-    /// within `deadband` of the goal gets zero instead of a vertex value, so
-    /// the user stops rather than chattering across the goal.
-    Vertex {
-        /// Speed of each vertex component (m/s or rad/s).
-        speed: f64,
-        /// Distance along a dimension under which the user stops on it.
-        deadband: f64,
-    },
-    /// The authors' code's user: the direction to the goal restricted to the
-    /// mode, perturbed, norm capped at `speed`; some commands dropped or
-    /// scaled.
-    Noisy {
-        /// Norm cap of the command.
-        speed: f64,
-        /// Concentration of the direction noise (von Mises-Fisher `kappa`).
-        kappa: f64,
-        /// Per-trial probability of a zero command is drawn in `[0, this]`.
-        max_zero_probability: f64,
-        /// Per-trial probability of a scaled command is drawn in `[0, this]`.
-        max_scale_probability: f64,
-    },
-}
-
-/// When a trial ends early.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
-pub enum StopRule {
-    /// The task-space distance (all `n_k` dimensions) to the intended goal
-    /// is at most `distance`.
-    Absolute {
-        /// Threshold (m, with radians counted as metres).
-        distance: f64,
-    },
-    /// The translational distance falls below `fraction` of the starting
-    /// one and every rotational error below `angle` (rad).
-    Relative {
-        /// Fraction of the starting translational distance.
-        fraction: f64,
-        /// Rotational threshold (rad).
-        angle: f64,
-    },
 }
 
 /// The simulated world of the point-robot study (SPEC §6).
@@ -199,6 +154,12 @@ pub struct StudyConfig {
     pub trials: u32,
     /// Spaces to run.
     pub spaces: Vec<SpaceName>,
+    /// Mode-selection schemes every trial runs; `Greedy` (the baseline of
+    /// every paired test) must be among them.
+    pub schemes: Vec<SelectionScheme>,
+    /// Also run every trial with the user alone (GRD's mode switching,
+    /// `alpha = 0`): the no-assistance control.
+    pub no_assistance_control: bool,
     /// Draw the initial mode at random (else mode 0).
     pub random_initial_mode: bool,
     /// The world.
@@ -245,6 +206,8 @@ impl StudyConfig {
             seed: 2018,
             trials: 5000,
             spaces: SpaceName::ALL.to_vec(),
+            schemes: SelectionScheme::STUDY.to_vec(),
+            no_assistance_control: false,
             random_initial_mode: true,
             world: WorldConfig {
                 workspace: 0.6,
@@ -252,11 +215,13 @@ impl StudyConfig {
                 max_goals: 6,
                 min_separation: 0.1,
                 steps: 120,
-                stop: StopRule::Absolute { distance: 0.02 },
-                user: UserModel::Vertex {
-                    speed: 0.2,
-                    deadband: 0.01,
+                // One user step (0.2 m/s x 0.1 s) per dimension: the
+                // always-commanding user oscillates within it (SPEC §6).
+                stop: StopRule::PerDimension {
+                    translation: 0.02,
+                    rotation: 0.02,
                 },
+                user: UserModel::paper(0.2),
                 mode_sets: ModeSetTable::table_ii(),
             },
             controller: ControllerSection {
@@ -317,32 +282,33 @@ impl StudyConfig {
         }
     }
 
+    /// The preset, with the keys of `file` (when given) over it.
+    pub fn load(preset: Preset, file: Option<&Path>) -> Result<Self> {
+        match file {
+            Some(p) => Self::from_toml_file(preset, p),
+            None => Ok(Self::preset(preset)),
+        }
+    }
+
     /// Reads a TOML file over a preset: the keys the file has replace the
     /// preset's, the rest stay; a key the configuration does not have is an
     /// error.
     pub fn from_toml_file(base: Preset, path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read config file {}", path.display()))?;
+        let text = read_text(path)?;
         Self::from_toml_over(base, &text).with_context(|| format!("config file {}", path.display()))
     }
 
     /// Parses TOML over a preset (see [`from_toml_file`](Self::from_toml_file)).
     pub fn from_toml_over(base: Preset, text: &str) -> Result<Self> {
-        let overlay: toml::Table =
-            toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", one_line(&e.to_string())))?;
+        let overlay_table = parse_table(text)?;
         // A file that names its preset starts from that preset.
-        let base = match overlay.get("preset").and_then(|v| v.as_str()) {
+        let base = match overlay_table.get("preset").and_then(|v| v.as_str()) {
             Some("paper") => Preset::Paper,
             Some("authors-code") => Preset::AuthorsCode,
             Some(other) => bail!("unknown preset {other:?} (expected paper or authors-code)"),
             None => base,
         };
-        let mut merged =
-            toml::Table::try_from(Self::preset(base)).map_err(|e| anyhow::anyhow!("{e}"))?;
-        merge(&mut merged, overlay);
-        let c: Self = toml::Value::Table(merged)
-            .try_into()
-            .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", one_line(&e.to_string())))?;
+        let c = overlay(&Self::preset(base), overlay_table)?;
         c.validate()?;
         Ok(c)
     }
@@ -352,24 +318,30 @@ impl StudyConfig {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// The controller configuration for one trial's schemes.
+    /// The controller configuration of one trial's inference scheme under
+    /// one condition.
     pub fn controller_config(
         &self,
         inference: Inference<f64>,
-        scheme: SelectionScheme,
+        condition: Condition,
     ) -> ControllerConfig<f64> {
         let c = &self.controller;
         ControllerConfig {
             dt: c.dt,
             inference,
-            scheme,
+            scheme: condition.scheme(),
             selection: c.selection,
             select_every: c.select_every,
             selection_budget: 0,
             autonomy: c.autonomy,
-            ramp: c.ramp,
+            ramp: ramp_for(c.ramp, condition),
             user_limit: c.user_limit,
         }
+    }
+
+    /// The conditions every trial runs: the schemes, then the control.
+    pub fn conditions(&self) -> Vec<Condition> {
+        conditions(&self.schemes, self.no_assistance_control)
     }
 
     /// The three inference schemes in Table I order.
@@ -410,43 +382,16 @@ impl StudyConfig {
         if w.steps == 0 || w.steps > 100_000 {
             bail!("world.steps must be in 1..=100000");
         }
-        match w.stop {
-            StopRule::Absolute { distance } if !(distance.is_finite() && distance >= 0.0) => {
-                bail!("world.stop.distance must be a non-negative number")
-            }
-            StopRule::Relative { fraction, angle }
-                if !(fraction.is_finite()
-                    && (0.0..1.0).contains(&fraction)
-                    && angle.is_finite()
-                    && angle >= 0.0) =>
-            {
-                bail!("world.stop.fraction must be in [0, 1) and world.stop.angle non-negative")
-            }
-            _ => {}
-        }
-        match w.user {
-            UserModel::Vertex { speed, deadband } => {
-                if !(speed.is_finite() && speed > 0.0 && deadband.is_finite() && deadband >= 0.0) {
-                    bail!("world.user.speed must be positive and world.user.deadband non-negative");
-                }
-            }
-            UserModel::Noisy {
-                speed,
-                kappa,
-                max_zero_probability,
-                max_scale_probability,
-            } => {
-                let prob = |p: f64| p.is_finite() && (0.0..=1.0).contains(&p);
-                if !(speed.is_finite() && speed > 0.0 && kappa.is_finite() && kappa > 0.0) {
-                    bail!("world.user.speed and world.user.kappa must be positive");
-                }
-                if !(prob(max_zero_probability) && prob(max_scale_probability)) {
-                    bail!("world.user probabilities must lie in [0, 1]");
-                }
+        w.stop.validate("world.stop")?;
+        w.user.validate("world.user")?;
+        validate_schemes(&self.schemes)?;
+        for (i, sp) in self.spaces.iter().enumerate() {
+            if self.spaces[..i].contains(sp) {
+                bail!("spaces names {sp:?} twice");
             }
         }
         for inf in self.inference_schemes() {
-            let mut cfg = self.controller_config(inf, SelectionScheme::Kl);
+            let mut cfg = self.controller_config(inf, Condition::BASELINE);
             cfg.select_every = self.controller.select_every;
             cfg.validate()
                 .map_err(|e| anyhow::anyhow!("controller: {e}"))?;
@@ -464,10 +409,63 @@ impl StudyConfig {
     }
 }
 
-/// Deep-merges `overlay` into `base`: tables merge key by key, anything else
-/// replaces. Tagged enums (a table with `kind`) replace whole, so switching
-/// variant never leaves the old variant's fields behind.
-pub fn merge(base: &mut toml::Table, overlay: toml::Table) {
+/// Checks a study's scheme list: not empty, GRD among them, no repeats.
+pub fn validate_schemes(schemes: &[SelectionScheme]) -> Result<()> {
+    if !schemes.contains(&SelectionScheme::Greedy) {
+        bail!("schemes must include Greedy, the baseline of every comparison");
+    }
+    for (i, s) in schemes.iter().enumerate() {
+        if schemes[..i].contains(s) {
+            bail!("schemes names {s:?} twice");
+        }
+    }
+    Ok(())
+}
+
+/// The ramp a condition runs with: the user alone gets `rho3 = 0`, so
+/// `alpha` is always 0.
+pub fn ramp_for(ramp: AlphaRamp<f64>, condition: Condition) -> AlphaRamp<f64> {
+    if condition.assisted() {
+        ramp
+    } else {
+        AlphaRamp { rho3: 0.0, ..ramp }
+    }
+}
+
+/// The schemes in the order given (GRD first), then the no-assistance
+/// control when asked for.
+pub fn conditions(schemes: &[SelectionScheme], control: bool) -> Vec<Condition> {
+    let mut out = vec![Condition::BASELINE];
+    out.extend(
+        schemes
+            .iter()
+            .filter(|s| **s != SelectionScheme::Greedy)
+            .map(|&s| Condition::Scheme(s)),
+    );
+    if control {
+        out.push(Condition::Unassisted);
+    }
+    out
+}
+
+/// Parses TOML text into a table, with the parser's message on one line.
+pub fn parse_table(text: &str) -> Result<toml::Table> {
+    toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", one_line(&e.to_string())))
+}
+
+/// `base` with the keys of `overlay` replaced: tables merge key by key,
+/// anything else replaces, and tagged enums (a table with `kind`) replace
+/// whole, so switching variant never leaves the old variant's fields
+/// behind. A key `base` does not have is an error naming it.
+pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, overlay: toml::Table) -> Result<T> {
+    let mut merged = toml::Table::try_from(base).map_err(|e| anyhow::anyhow!("{e}"))?;
+    merge(&mut merged, overlay);
+    toml::Value::Table(merged)
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", one_line(&e.to_string())))
+}
+
+fn merge(base: &mut toml::Table, overlay: toml::Table) {
     for (k, v) in overlay {
         match (base.get_mut(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {
@@ -478,6 +476,12 @@ pub fn merge(base: &mut toml::Table, overlay: toml::Table) {
             }
         }
     }
+}
+
+/// Reads a config file as UTF-8 text, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read config file {}", path.display()))
 }
 
 /// Squeezes a multi-line parser message onto one line.

@@ -2,18 +2,19 @@
 //! chosen precision and recorded as the core's inputs and outputs, for the
 //! firmware to replay bit for bit.
 
-use crate::arm_study::{ArmConfig, ArmTrial, Task};
+use crate::arm::{ArmConfig, ArmStudy};
+use crate::catalog::{Condition, Group, Task};
 use crate::config::{Preset, StudyConfig};
-use crate::world::{SimulatedUser, TrialSetup};
+use crate::engine::Study;
+use crate::episode::{Episode, run_episode};
+use crate::point::PointStudy;
+use crate::user::SimulatedUser;
 use anyhow::{Context, Result, anyhow};
-use intent_core::arm::{Joints, mico};
+use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{
     CheckedFrame, TraceEnd, TraceFrame, TraceHeader, TraceRobot, TraceState, TraceTick, crc32,
 };
-use intent_core::{
-    Command, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, PointRobot, Pose, Real,
-    SelectionScheme, Space,
-};
+use intent_core::{Kinematics, PointRobot, Real, SelectionScheme, Space};
 use serde::{Serialize, de::DeserializeOwned};
 
 /// Re-types a value through its serialised form (each number rounded to
@@ -51,10 +52,30 @@ impl Writer {
     }
 }
 
+/// The episode in another precision: every number rounded to nearest.
+fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + Clone>(
+    ep: &Episode<f64, K64>,
+    kinematics: K,
+    start: K::State,
+) -> Result<Episode<R, K>> {
+    Ok(Episode {
+        kinematics,
+        config: narrow(&ep.config)?,
+        goals: narrow(&ep.goals)?,
+        modes: ep.modes.clone(),
+        initial_mode: ep.initial_mode,
+        start,
+        intended: ep.intended,
+        max_steps: ep.max_steps,
+        stop: ep.stop,
+    })
+}
+
 /// Records, in precision `R`, one run per (space, inference scheme,
 /// selection scheme) of the point-robot study and one run per selection
-/// scheme of each arm task, each of `ticks` ticks, as COBS-framed,
-/// CRC-checked postcard frames. Returns the bytes, runs and ticks.
+/// scheme of each arm task, each of at most `ticks` ticks (a run that
+/// reaches its goal ends sooner), as COBS-framed, CRC-checked postcard
+/// frames. Returns the bytes, runs and ticks.
 pub fn record<R: Real>(ticks: u16, seed: u64) -> Result<(Vec<u8>, u16, u32)> {
     let mut w = Writer {
         out: Vec::new(),
@@ -63,88 +84,42 @@ pub fn record<R: Real>(ticks: u16, seed: u64) -> Result<(Vec<u8>, u16, u32)> {
     };
     let mut config = StudyConfig::preset(Preset::Paper);
     config.seed = seed;
+    config.world.steps = u32::from(ticks);
+    let points = PointStudy { config };
     for space in Space::ALL {
-        for (ii, inference) in config.inference_schemes().into_iter().enumerate() {
+        for (ii, inference) in points.config.inference_schemes().into_iter().enumerate() {
             // One trial per (space, inference), so every scheme starts alike.
-            let mut setup = TrialSetup::draw(&config, space, (ii * 7) as u32)?;
+            let mut setup = points.draw(Group::Space(space), (ii * 7) as u32)?;
             setup.inference = inference;
             for scheme in SCHEMES {
-                let cfg: ControllerConfig<R> =
-                    narrow(&config.controller_config(inference, scheme))?;
-                let goals: GoalSet<R> = narrow(&setup.goals)?;
-                let start: Pose<R> = narrow(&setup.start)?;
-                let robot = PointRobot { space };
-                let mut user = SimulatedUser::new(config.world.user, setup.user_seed);
-                let goal64 = setup.goals.poses()[setup.intended];
-                let user_cmd =
-                    |mode: intent_core::ControlMode, x: &Pose<R>| -> Result<Command<R>> {
-                        let x64: Pose<f64> = narrow(x)?;
-                        let d = x64.delta_to(&goal64).map_err(|e| anyhow!("{e}"))?;
-                        Ok(user.command(mode, &d).map(R::lit))
-                    };
-                run::<R, PointRobot>(
-                    &mut w,
-                    TraceRobot::Point(space),
-                    robot,
-                    cfg,
-                    goals,
-                    setup.modes.clone(),
-                    setup.initial_mode,
-                    start,
-                    TraceState::Pose,
-                    ticks,
-                    user_cmd,
-                )?;
+                let ep64 = points.episode(&setup, Condition::Scheme(scheme));
+                let ep =
+                    narrow_episode::<R, _, _>(&ep64, PointRobot { space }, narrow(&setup.start)?)?;
+                let mut user = SimulatedUser::new(points.config.world.user, None, setup.user_seed);
+                record_run(&mut w, TraceRobot::Point(space), &ep, &mut user, |x| {
+                    TraceState::Pose(*x)
+                })?;
             }
         }
     }
-    let arm_cfg = ArmConfig {
+    let arms = ArmStudy::mico(ArmConfig {
         seed,
+        steps: u32::from(ticks),
         ..ArmConfig::default()
-    };
-    let arm64 = mico::<f64>();
+    });
     for task in Task::ALL {
-        let t = ArmTrial::draw(&arm_cfg, &arm64, task, 0)?;
+        let t = arms.draw(Group::Task(task), 0)?;
         for scheme in SCHEMES {
-            let cfg: ControllerConfig<R> = narrow(&arm_cfg.controller(scheme))?;
-            let goals: GoalSet<R> = narrow(&t.goals)?;
+            let ep64 = arms.episode(&t, Condition::Scheme(scheme))?;
             let start: Joints<R, 6> = t.start.map(R::lit);
-            let goal64 = t.goals.poses()[t.intended];
-            let speed = arm_cfg.speed;
-            let deadband = arm_cfg.deadband;
+            let ep = narrow_episode::<R, Arm<R, 6>, _>(&ep64, mico::<R>(), start)?;
             // The user without idle time, so every tick carries a command.
-            let user_cmd =
-                |mode: intent_core::ControlMode, q: &Joints<R, 6>| -> Result<Command<R>> {
-                    let q64: Joints<f64, 6> = q.map(|x| x.to_f64());
-                    let d = arm64
-                        .pose(&q64)
-                        .delta_to(&goal64)
-                        .map_err(|e| anyhow!("{e}"))?;
-                    let mut u = Command::<R>::zeros();
-                    for k in mode.dims() {
-                        if d[k].abs() > deadband {
-                            u[k] = R::lit(speed * d[k].signum());
-                        }
-                    }
-                    Ok(u)
-                };
-            run::<R, intent_core::arm::Arm<R, 6>>(
-                &mut w,
-                TraceRobot::Mico,
-                mico::<R>(),
-                cfg,
-                goals,
-                ModeSet::singles(6).map_err(|e| anyhow!("{e}"))?,
-                t.initial_mode,
-                start,
-                |q: Joints<R, 6>| {
-                    let mut a = [R::zero(); 6];
-                    a.copy_from_slice(q.as_slice());
-                    TraceState::Joints(a)
-                },
-                ticks,
-                user_cmd,
-            )?;
+            let mut user = SimulatedUser::new(arms.config.user, None, t.user_seed);
+            record_run(&mut w, TraceRobot::Mico, &ep, &mut user, |q| {
+                let mut a = [R::zero(); 6];
+                a.copy_from_slice(q.as_slice());
+                TraceState::Joints(a)
+            })?;
         }
     }
     let (runs, total) = (w.runs, w.ticks);
@@ -152,48 +127,38 @@ pub fn record<R: Real>(ticks: u16, seed: u64) -> Result<(Vec<u8>, u16, u32)> {
     Ok((w.out, runs, total))
 }
 
-/// Runs one controller for `ticks` ticks, the world integrating the blended
-/// command with the same kinematics, and records every tick.
-#[allow(clippy::too_many_arguments)]
-fn run<R: Real, K: Kinematics<R> + Copy>(
+/// Runs one episode through the studies' loop and records its header and
+/// every tick.
+fn record_run<R: Real, K: Kinematics<R> + Clone>(
     w: &mut Writer,
     robot: TraceRobot,
-    kinematics: K,
-    cfg: ControllerConfig<R>,
-    goals: GoalSet<R>,
-    modes: ModeSet,
-    initial_mode: usize,
-    start: K::State,
-    to_state: impl Fn(K::State) -> TraceState<R>,
-    ticks: u16,
-    mut user: impl FnMut(intent_core::ControlMode, &K::State) -> Result<Command<R>>,
+    ep: &Episode<R, K>,
+    user: &mut SimulatedUser,
+    to_state: impl Fn(&K::State) -> TraceState<R>,
 ) -> Result<()> {
+    let mut ticks = Vec::new();
+    run_episode(ep, user, false, |t| {
+        ticks.push(TraceFrame::Tick(TraceTick {
+            user: *t.user,
+            state: to_state(t.state),
+            output: *t.output,
+        }));
+    })?;
     let header = TraceHeader {
         id: w.runs,
         robot,
-        config: cfg,
-        goals: goals.clone(),
-        modes: modes.clone(),
-        initial_mode: initial_mode as u8,
-        start: to_state(start),
-        ticks,
+        config: ep.config,
+        goals: ep.goals.clone(),
+        modes: ep.modes.clone(),
+        initial_mode: ep.initial_mode as u8,
+        start: to_state(&ep.start),
+        ticks: u16::try_from(ticks.len()).map_err(|_| anyhow!("run too long for a trace"))?,
     };
     w.push(&TraceFrame::Header(header))?;
-    let mut c = Controller::new(kinematics, cfg, goals, modes.clone(), initial_mode, &start)
-        .map_err(|e| anyhow!("{e}"))?;
-    let mut x = start;
-    for _ in 0..ticks {
-        let mode = modes.get(c.mode()).unwrap_or(modes.modes()[0]);
-        let u = user(mode, &x)?;
-        let output = c.tick(&u, &x).map_err(|e| anyhow!("{e}"))?;
-        w.push(&TraceFrame::Tick(TraceTick {
-            user: u,
-            state: to_state(x),
-            output,
-        }))?;
-        x = kinematics.step(&x, &output.command, cfg.dt);
-        w.ticks += 1;
+    for t in &ticks {
+        w.push(t)?;
     }
+    w.ticks += ticks.len() as u32;
     w.runs += 1;
     Ok(())
 }

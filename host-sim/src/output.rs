@@ -2,6 +2,8 @@
 //! temporary name and renamed, so a results directory never holds a
 //! half-written file.
 
+use crate::engine::Record;
+use crate::report::Layout;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -55,11 +57,54 @@ pub fn check_writable(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Serialises rows as CSV with a header.
-pub fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>> {
+/// The records of a study as CSV: `group column, trial, scheme, inference,
+/// n_goals`, the study's own columns, then `steps, reached, onset,
+/// total_assistance, accuracy, onset_s, time_to_goal_s, mode_switches`
+/// (time to goal empty when not reached). Numbers are written as the
+/// shortest text that reads back to the same bits.
+pub fn records_csv(layout: &Layout, records: &[&Record]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)?;
+    let mut header = vec![
+        layout.group_column,
+        "trial",
+        "scheme",
+        "inference",
+        "n_goals",
+    ];
+    header.extend(layout.descriptor_columns);
+    header.extend([
+        "steps",
+        "reached",
+        "onset",
+        "total_assistance",
+        "accuracy",
+        "onset_s",
+        "time_to_goal_s",
+        "mode_switches",
+    ]);
+    w.write_record(&header)?;
+    let num = |x: f64| ryu::Buffer::new().format(x).to_string();
+    for r in records {
+        let o = &r.outcome;
+        let mut row = vec![
+            r.group.name().to_string(),
+            r.trial.to_string(),
+            r.condition.name().to_string(),
+            r.info.inference.to_string(),
+            r.info.n_goals.to_string(),
+        ];
+        row.extend(r.info.columns.iter().cloned());
+        row.extend([
+            o.steps.to_string(),
+            o.reached.to_string(),
+            num(o.onset()),
+            num(o.total_assistance()),
+            num(o.accuracy()),
+            num(o.onset_seconds()),
+            o.time_to_goal().map_or(String::new(), num),
+            o.mode_switches.to_string(),
+        ]);
+        w.write_record(&row)?;
     }
     w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))
 }

@@ -1,168 +1,497 @@
-//! `summary.json` and `report.md`: what the study found, and whether it
-//! supports each claim of the paper's §VI-A.
+//! What a study writes: the records as CSV, `summary.json`, the Markdown
+//! report with a verdict on each of the paper's claims, and the figures.
+//! One path serves every study; a [`Layout`] holds what differs (file names,
+//! columns, the claims).
 
-use crate::config::StudyConfig;
-use crate::study::{METRICS, MetricStats};
-use std::collections::BTreeMap;
+use crate::analysis::{GroupStats, analyse, group_json};
+use crate::catalog::{Condition, Metric};
+use crate::engine::{Record, Study};
+use crate::output::Artifact;
+use crate::plot;
+use anyhow::Result;
+use intent_core::SelectionScheme;
 use std::fmt::Write;
 
-/// Statistics keyed space -> metric.
-pub type Stats = BTreeMap<&'static str, BTreeMap<&'static str, MetricStats>>;
-
-/// The `summary.json` document.
-pub fn summary_json(config: &StudyConfig, stats: &Stats) -> serde_json::Value {
-    let mut spaces = serde_json::Map::new();
-    for (space, metrics) in stats {
-        let mut m = serde_json::Map::new();
-        for (metric, s) in metrics {
-            m.insert(
-                (*metric).to_string(),
-                serde_json::json!({
-                    "schemes": s.schemes,
-                    "kruskal_wallis": s.kruskal_wallis,
-                    "posthoc": s.posthoc,
-                }),
-            );
-        }
-        spaces.insert((*space).to_string(), serde_json::Value::Object(m));
-    }
-    serde_json::json!({
-        "config": config,
-        "seed": config.seed,
-        "spaces": spaces,
-    })
-}
-
-/// Significance level of every claim check.
+/// Significance level of every claim check (before any stricter level a
+/// claim states).
 pub const ALPHA: f64 = 0.05;
 
-/// Lower is better only for onset.
-fn better_is_lower(metric: &str) -> bool {
-    metric == "onset"
+/// Which unpaired test the paper used for a study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unpaired {
+    /// Kruskal-Wallis, then Tukey-Kramer on mean ranks (point robots).
+    TukeyKramer,
+    /// Wilcoxon rank-sum against GRD (the arm).
+    RankSum,
 }
 
-/// The disambiguation schemes that beat GRD significantly on `metric`, with
-/// their p-values.
-pub fn winners(s: &MetricStats, metric: &str) -> Vec<(String, f64)> {
-    s.posthoc
+/// One claim of the paper: a metric is better with disambiguation than
+/// with GRD.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Claim {
+    /// The metric.
+    pub metric: Metric,
+    /// The claim in words.
+    pub text: &'static str,
+    /// The scheme the claim is about; `None` for any disambiguation scheme.
+    pub scheme: Option<SelectionScheme>,
+    /// Significance level the claim needs.
+    pub alpha: f64,
+    /// Whether the claim is of a significant difference (else of the
+    /// direction alone, its significance reported).
+    pub significant: bool,
+}
+
+/// What differs between studies in their outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    /// Report title.
+    pub title: &'static str,
+    /// Name of the group column (`space`, `task`).
+    pub group_column: &'static str,
+    /// Key of the per-group object in the summary (`spaces`, `tasks`).
+    pub group_key: &'static str,
+    /// The study's own columns after `n_goals`.
+    pub descriptor_columns: &'static [&'static str],
+    /// Records file.
+    pub trials_file: &'static str,
+    /// Summary file.
+    pub summary_file: &'static str,
+    /// Report file.
+    pub report_file: &'static str,
+    /// Figure stems of the paper's three metrics.
+    pub paper_figures: [&'static str; 3],
+    /// Figure stem of the success-rate bars.
+    pub success_figure: &'static str,
+    /// Figure stem of the time-to-goal boxes.
+    pub time_figure: &'static str,
+    /// The paper's unpaired test.
+    pub unpaired: Unpaired,
+    /// The paper's section with the claims.
+    pub claims_section: &'static str,
+    /// The claims.
+    pub claims: &'static [Claim],
+}
+
+/// The point-robot study (paper §VI-A).
+pub const POINT_LAYOUT: Layout = Layout {
+    title: "Point-robot study: intent disambiguation",
+    group_column: "space",
+    group_key: "spaces",
+    descriptor_columns: &["mode_set", "intended_goal"],
+    trials_file: "trials.csv",
+    summary_file: "summary.json",
+    report_file: "report.md",
+    paper_figures: ["fig3_onset", "fig4_total_assistance", "fig5_accuracy"],
+    success_figure: "success_rate",
+    time_figure: "time_to_goal",
+    unpaired: Unpaired::TukeyKramer,
+    claims_section: "§VI-A",
+    claims: &[
+        Claim {
+            metric: Metric::Onset,
+            text: "assistance begins earlier with disambiguation than with GRD (Fig. 3)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::TotalAssistance,
+            text: "total assistance is higher with disambiguation than with GRD (Fig. 4)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::Accuracy,
+            text: "inference is more accurate with disambiguation than with GRD (Fig. 5)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+    ],
+};
+
+/// The arm study (paper §VI-B).
+pub const ARM_LAYOUT: Layout = Layout {
+    title: "Robotic-arm study: Kinova MICO, 1-D discrete interface",
+    group_column: "task",
+    group_key: "tasks",
+    descriptor_columns: &["sparsity"],
+    trials_file: "arm_trials.csv",
+    summary_file: "arm_summary.json",
+    report_file: "arm_report.md",
+    paper_figures: ["fig6_onset", "fig6_total_assistance", "fig6_accuracy"],
+    success_figure: "fig6_success_rate",
+    time_figure: "fig6_time_to_goal",
+    unpaired: Unpaired::RankSum,
+    claims_section: "§VI-B",
+    claims: &[
+        Claim {
+            metric: Metric::Onset,
+            text: "onset earlier with KL (p < 0.05)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.05,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::Accuracy,
+            text: "accuracy higher with KL (p < 0.001)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.001,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::TotalAssistance,
+            text: "total assistance higher with KL (paper: slightly, not significantly)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.05,
+            significant: false,
+        },
+    ],
+};
+
+/// Every output of a study run: records, summary, report, figures; and
+/// the statistics they were made from.
+pub fn outputs<S: Study>(
+    study: &S,
+    records: &[Record],
+    seconds: f64,
+) -> Result<(Vec<Artifact>, Vec<GroupStats>)> {
+    let layout = study.layout();
+    let conditions = study.conditions();
+    let groups = study.groups();
+    let mut sorted: Vec<&Record> = records.iter().collect();
+    sorted.sort_by_key(|r| r.key(&groups, &conditions));
+    let stats = analyse(records, &groups, &conditions);
+    let mut artifacts = vec![
+        Artifact {
+            name: layout.trials_file.into(),
+            bytes: crate::output::records_csv(layout, &sorted)?,
+        },
+        Artifact {
+            name: layout.summary_file.into(),
+            bytes: serde_json::to_vec_pretty(&summary_json(study, &stats))?,
+        },
+        Artifact {
+            name: layout.report_file.into(),
+            bytes: report_md(study, &stats, seconds).into_bytes(),
+        },
+    ];
+    for (name, bytes) in plot::study_figures(layout, &conditions, &sorted, &stats)? {
+        artifacts.push(Artifact { name, bytes });
+    }
+    Ok((artifacts, stats))
+}
+
+/// The summary document.
+pub fn summary_json<S: Study>(study: &S, stats: &[GroupStats]) -> serde_json::Value {
+    let groups: serde_json::Map<String, serde_json::Value> = stats
         .iter()
-        .filter(|p| p.a == "GRD" && p.p < ALPHA)
-        .filter(|p| {
-            // a = GRD, so a negative difference means GRD ranks lower.
-            if better_is_lower(metric) {
-                p.mean_rank_difference > 0.0
-            } else {
-                p.mean_rank_difference < 0.0
-            }
-        })
-        .map(|p| (p.b.clone(), p.p))
+        .map(|g| (g.group.name().to_string(), group_json(g)))
+        .collect();
+    let mut doc = serde_json::Map::new();
+    doc.insert("config".into(), study.config_json());
+    doc.insert("seed".into(), study.seed().into());
+    doc.insert(
+        "conditions".into(),
+        study
+            .conditions()
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .into(),
+    );
+    doc.insert(study.layout().group_key.into(), groups.into());
+    doc.into()
+}
+
+/// Whether `z` (scheme minus GRD) points the way the metric improves.
+fn better(metric: Metric, z: f64) -> bool {
+    if metric.lower_is_better() {
+        z < 0.0
+    } else {
+        z > 0.0
+    }
+}
+
+fn claim_schemes(claim: &Claim, conditions: &[Condition]) -> Vec<Condition> {
+    conditions
+        .iter()
+        .copied()
+        .filter(|c| c.assisted() && *c != Condition::BASELINE)
+        .filter(|c| claim.scheme.is_none_or(|s| c.scheme() == s))
         .collect()
 }
 
-fn claim(metric: &str) -> &'static str {
-    match metric {
-        "onset" => "assistance begins earlier with disambiguation than with GRD (Fig. 3)",
-        "total_assistance" => {
-            "total assistance is higher with disambiguation than with GRD (Fig. 4)"
+/// A verdict and its evidence.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// Whether the claim holds.
+    pub supported: bool,
+    /// The numbers behind it.
+    pub evidence: String,
+}
+
+/// The claim decided on the paired test: some named scheme beats GRD with
+/// Holm-adjusted signed-rank p below the claim's level (or, for a claim of
+/// direction, has more wins than losses).
+pub fn paired_verdict(claim: &Claim, g: &GroupStats, conditions: &[Condition]) -> Verdict {
+    let Some(ms) = g.metric(claim.metric) else {
+        return Verdict {
+            supported: false,
+            evidence: "no data".into(),
+        };
+    };
+    let mut supported = false;
+    let mut parts = Vec::new();
+    for c in claim_schemes(claim, conditions) {
+        let Some(p) = ms.paired_of(c) else { continue };
+        let ok = better(claim.metric, p.z) && (!claim.significant || p.p_holm < claim.alpha);
+        supported |= ok;
+        parts.push(format!(
+            "{} {}/{}/{} z = {:.2}, p_Holm = {:.1e}",
+            c.name(),
+            p.wins,
+            p.losses,
+            p.ties,
+            p.z,
+            p.p_holm
+        ));
+    }
+    Verdict {
+        supported,
+        evidence: parts.join("; "),
+    }
+}
+
+/// The claim decided on the paper's unpaired test.
+pub fn unpaired_verdict(
+    claim: &Claim,
+    g: &GroupStats,
+    conditions: &[Condition],
+    unpaired: Unpaired,
+) -> Verdict {
+    let Some(ms) = g.metric(claim.metric) else {
+        return Verdict {
+            supported: false,
+            evidence: "no data".into(),
+        };
+    };
+    let mut supported = false;
+    let mut parts = Vec::new();
+    let base = Condition::BASELINE.name();
+    match unpaired {
+        Unpaired::TukeyKramer => {
+            let kw_ok = ms.kruskal_wallis.p < claim.alpha;
+            parts.push(format!("KW p = {:.1e}", ms.kruskal_wallis.p));
+            for c in claim_schemes(claim, conditions) {
+                let Some(pair) = ms.posthoc.iter().find(|p| p.a == base && p.b == c.name()) else {
+                    continue;
+                };
+                // a = GRD, so the scheme ranks higher when the difference is negative.
+                let ok = kw_ok
+                    && pair.p < claim.alpha
+                    && better(claim.metric, -pair.mean_rank_difference);
+                supported |= ok;
+                parts.push(format!("{} p = {:.1e}", c.name(), pair.p));
+            }
         }
-        _ => "inference is more accurate with disambiguation than with GRD (Fig. 5)",
+        Unpaired::RankSum => {
+            for c in claim_schemes(claim, conditions) {
+                let Some((_, r)) = ms.rank_sum_vs_grd.iter().find(|(x, _)| *x == c) else {
+                    continue;
+                };
+                let ok = better(claim.metric, r.z) && (!claim.significant || r.p < claim.alpha);
+                supported |= ok;
+                parts.push(format!("{} z = {:.2}, p = {:.1e}", c.name(), r.z, r.p));
+            }
+        }
+    }
+    Verdict {
+        supported,
+        evidence: parts.join("; "),
     }
 }
 
-fn space_title(s: &str) -> &'static str {
-    match s {
-        "r2" => "R2",
-        "r3" => "R3",
-        "se2" => "SE(2)",
-        _ => "SE(3)",
-    }
+fn yes(b: bool) -> &'static str {
+    if b { "yes" } else { "no" }
 }
 
-/// The Markdown report.
-pub fn report_md(config: &StudyConfig, stats: &Stats, seconds: f64) -> String {
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.1}"))
+}
+
+/// The Markdown report: what a researcher needs first (success, time to
+/// goal, chance level), then the claims, then every metric in detail.
+pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> String {
+    let layout = study.layout();
+    let conditions = study.conditions();
     let mut r = String::new();
-    let _ = writeln!(r, "# Point-robot study: intent disambiguation\n");
+    let _ = writeln!(r, "# {}\n", layout.title);
+    let _ = writeln!(r, "{} {seconds:.1} s wall time.\n", study.protocol());
     let _ = writeln!(
         r,
-        "Preset `{:?}`, seed {}, {} trials per space, every scheme on every trial; {:.1} s wall time.\n",
-        config.preset, config.seed, config.trials, seconds
+        "Conditions: {}. `USER` (when present) is the no-assistance control: the user alone on GRD's mode switching, alpha = 0.\n",
+        conditions
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+
+    let _ = writeln!(r, "## Success and time to goal\n");
+    let _ = writeln!(
+        r,
+        "Success: the stop rule held within the trial. McNemar: exact test of success against GRD on the same trials, Holm-adjusted. Time to goal: median over the reached trials.\n"
     );
     let _ = writeln!(
         r,
-        "Onset of assistance: lower is better (1.0 = assistance never began). Total assistance and accuracy: higher is better.\n"
+        "| {} | condition | success | 95 % CI (Wilson) | median time to goal (s) | only this / only GRD | McNemar p_Holm |",
+        layout.group_column
     );
-    for (space, metrics) in stats {
-        let _ = writeln!(r, "## {}\n", space_title(space));
-        let _ = writeln!(r, "| metric | scheme | n | median | q1 | q3 | mean |");
-        let _ = writeln!(r, "|---|---|---:|---:|---:|---:|---:|");
-        for m in METRICS {
-            if let Some(s) = metrics.get(m) {
-                for scheme in ["GRD", "ENT", "KL", "HEU"] {
-                    if let Some(x) = s.schemes.get(scheme) {
-                        let _ = writeln!(
-                            r,
-                            "| {m} | {scheme} | {} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                            x.n, x.median, x.q1, x.q3, x.mean
-                        );
-                    }
-                }
+    let _ = writeln!(r, "|---|---|---:|---|---:|---:|---:|");
+    for g in stats {
+        for (c, s) in &g.success {
+            let mc = g.mcnemar.iter().find(|m| m.a == c.name());
+            let _ = writeln!(
+                r,
+                "| {} | {} | {:.3} | {:.3}-{:.3} | {} | {} | {} |",
+                g.group.title(),
+                c.name(),
+                s.rate,
+                s.wilson_95[0],
+                s.wilson_95[1],
+                fmt_opt(s.median_time_to_goal_s),
+                mc.map_or("-".into(), |m| format!("{} / {}", m.only_a, m.only_b)),
+                mc.map_or("-".into(), |m| format!("{:.1e}", m.p_holm)),
+            );
+        }
+    }
+    let _ = writeln!(r, "\nChance-level accuracy (`1/n_g` averaged over trials):");
+    for g in stats {
+        let _ = write!(r, " {} {:.3};", g.group.title(), g.chance_accuracy);
+    }
+    let _ = writeln!(r, "\n");
+
+    let _ = writeln!(r, "## The paper's claims ({})\n", layout.claims_section);
+    let unpaired_name = match layout.unpaired {
+        Unpaired::TukeyKramer => "Kruskal-Wallis, then Tukey-Kramer on mean ranks",
+        Unpaired::RankSum => "Wilcoxon rank-sum against GRD",
+    };
+    let _ = writeln!(
+        r,
+        "Decided on the paired test: the Wilcoxon signed-rank test of each named scheme against GRD on the same trials (Holm-adjusted over the schemes of one metric); evidence lists wins/losses/ties against GRD. The paper's unpaired test ({unpaired_name}) is shown beside it.\n"
+    );
+    let _ = writeln!(
+        r,
+        "| claim | {} | supported (paired) | paired evidence | unpaired verdict | unpaired evidence |",
+        layout.group_column
+    );
+    let _ = writeln!(r, "|---|---|---|---|---|---|");
+    for claim in layout.claims {
+        for g in stats {
+            let p = paired_verdict(claim, g, &conditions);
+            let u = unpaired_verdict(claim, g, &conditions, layout.unpaired);
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} | {} | {} | {} |",
+                claim.text,
+                g.group.title(),
+                yes(p.supported),
+                p.evidence,
+                yes(u.supported),
+                u.evidence
+            );
+        }
+    }
+    let _ = writeln!(r);
+
+    let _ = writeln!(
+        r,
+        "## Every metric\n\nOnset (fraction, 1.0 = never), onset_s (s, the protocol's full duration when never), time to goal and mode switches: lower is better. Total assistance and accuracy: higher is better. Time to goal is summarised over reached trials; in the tests an unreached trial ranks behind every reached one.\n"
+    );
+    for g in stats {
+        let _ = writeln!(r, "### {}\n", g.group.title());
+        let _ = writeln!(
+            r,
+            "| metric | condition | n | median | q1 | q3 | mean | wins/losses/ties vs GRD | signed-rank z | p_Holm |"
+        );
+        let _ = writeln!(r, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+        for ms in &g.metrics {
+            for (c, s) in &ms.summaries {
+                let (wlt, z, p) = ms.paired_of(*c).map_or(
+                    ("-".to_string(), "-".to_string(), "-".to_string()),
+                    |p| {
+                        (
+                            format!("{}/{}/{}", p.wins, p.losses, p.ties),
+                            format!("{:.2}", p.z),
+                            format!("{:.1e}", p.p_holm),
+                        )
+                    },
+                );
+                let _ = writeln!(
+                    r,
+                    "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {wlt} | {z} | {p} |",
+                    ms.metric.name(),
+                    c.name(),
+                    s.n,
+                    s.median,
+                    s.q1,
+                    s.q3,
+                    s.mean
+                );
             }
         }
         let _ = writeln!(
             r,
-            "\n| metric | Kruskal-Wallis H | df | p | GRD vs ENT | GRD vs KL | GRD vs HEU |"
+            "\n| metric | Friedman chi2 | df | p | Kruskal-Wallis H | df | p |"
         );
         let _ = writeln!(r, "|---|---:|---:|---:|---:|---:|---:|");
-        for m in METRICS {
-            if let Some(s) = metrics.get(m) {
-                let pair = |b: &str| {
-                    s.posthoc
-                        .iter()
-                        .find(|p| p.a == "GRD" && p.b == b)
-                        .map_or("-".to_string(), |p| format!("{:.2e}", p.p))
-                };
-                let _ = writeln!(
-                    r,
-                    "| {m} | {:.2} | {} | {:.2e} | {} | {} | {} |",
-                    s.kruskal_wallis.h,
-                    s.kruskal_wallis.df,
-                    s.kruskal_wallis.p,
-                    pair("ENT"),
-                    pair("KL"),
-                    pair("HEU")
-                );
-            }
+        for ms in &g.metrics {
+            let _ = writeln!(
+                r,
+                "| {} | {:.2} | {} | {:.1e} | {:.2} | {} | {:.1e} |",
+                ms.metric.name(),
+                ms.friedman.chi2,
+                ms.friedman.df,
+                ms.friedman.p,
+                ms.kruskal_wallis.h,
+                ms.kruskal_wallis.df,
+                ms.kruskal_wallis.p
+            );
         }
         let _ = writeln!(r);
     }
-    let _ = writeln!(r, "## The paper's claims (§VI-A)\n");
-    let _ = writeln!(
-        r,
-        "A claim is supported in a space when Kruskal-Wallis rejects equal groups (p < {ALPHA}) and at least one disambiguation scheme beats GRD in the Tukey-Kramer comparison of mean ranks (p < {ALPHA}) in the claimed direction.\n"
-    );
-    let _ = writeln!(r, "| claim | space | supported | evidence |");
-    let _ = writeln!(r, "|---|---|---|---|");
-    for m in METRICS {
-        for (space, metrics) in stats {
-            let Some(s) = metrics.get(m) else { continue };
-            let w = winners(s, m);
-            let kw_ok = s.kruskal_wallis.p < ALPHA;
-            let supported = kw_ok && !w.is_empty();
-            let evidence = if w.is_empty() {
-                format!("KW p = {:.2e}; no scheme beats GRD", s.kruskal_wallis.p)
-            } else {
-                let list: Vec<String> = w.iter().map(|(n, p)| format!("{n} p = {p:.2e}")).collect();
-                format!("KW p = {:.2e}; {}", s.kruskal_wallis.p, list.join(", "))
-            };
-            let _ = writeln!(
-                r,
-                "| {} | {} | {} | {} |",
-                claim(m),
-                space_title(space),
-                if supported { "yes" } else { "no" },
-                evidence
-            );
+    r
+}
+
+/// A few lines for the terminal: per group, success rate and the paper's
+/// metrics' medians per condition.
+pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String {
+    let mut s = format!("{:<32} {:<17}", "group", "metric");
+    for c in conditions {
+        let _ = write!(s, " {:>7}", c.name());
+    }
+    s.push('\n');
+    for g in stats {
+        let _ = write!(s, "{:<32} {:<17}", g.group.title(), "success rate");
+        for (_, x) in &g.success {
+            let _ = write!(s, " {:>7.3}", x.rate);
+        }
+        s.push('\n');
+        for m in Metric::PAPER {
+            let Some(ms) = g.metric(m) else { continue };
+            let _ = write!(s, "{:<32} {:<17}", "", format!("{} (median)", m.name()));
+            for c in conditions {
+                let _ = write!(
+                    s,
+                    " {:>7.3}",
+                    ms.summary_of(*c).map_or(f64::NAN, |x| x.median)
+                );
+            }
+            s.push('\n');
         }
     }
-    r
+    s
 }

@@ -13,11 +13,11 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-fn run_study(out: &PathBuf, threads: &str) -> std::process::Output {
+fn run_study(command: &str, out: &PathBuf, threads: &str) -> std::process::Output {
     bin()
         .args([
             "--quiet",
-            "study",
+            command,
             "--trials",
             "12",
             "--seed",
@@ -31,29 +31,25 @@ fn run_study(out: &PathBuf, threads: &str) -> std::process::Output {
         .unwrap()
 }
 
+fn same_files_for_one_and_two_threads(command: &str, csv: &str) -> (PathBuf, String) {
+    let (a, b) = (tmp(&format!("{command}1")), tmp(&format!("{command}2")));
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let o = run_study(command, dir, threads);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let ca = std::fs::read(a.join(csv)).unwrap();
+    assert_eq!(ca, std::fs::read(b.join(csv)).unwrap());
+    let _ = std::fs::remove_dir_all(b);
+    (a, String::from_utf8(ca).unwrap())
+}
+
 #[test]
 fn trials_csv_is_byte_identical_for_any_thread_count() {
-    let (a, b) = (tmp("t1"), tmp("t2"));
-    let ra = run_study(&a, "1");
-    let rb = run_study(&b, "2");
-    assert!(
-        ra.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ra.stderr)
-    );
-    assert!(
-        rb.status.success(),
-        "{}",
-        String::from_utf8_lossy(&rb.stderr)
-    );
-    let ca = std::fs::read(a.join("trials.csv")).unwrap();
-    let cb = std::fs::read(b.join("trials.csv")).unwrap();
-    assert_eq!(ca, cb);
-    let text = String::from_utf8(ca).unwrap();
+    let (a, text) = same_files_for_one_and_two_threads("study", "trials.csv");
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "space,trial,scheme,inference,n_goals,mode_set,intended_goal,steps,reached,onset,total_assistance,accuracy"
+        "space,trial,scheme,inference,n_goals,mode_set,intended_goal,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
     );
     // 4 spaces x 12 trials x 4 schemes.
     assert_eq!(lines.count(), 4 * 12 * 4);
@@ -63,17 +59,69 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
         "fig3_onset.svg",
         "fig3_onset.png",
         "fig5_accuracy.png",
+        "success_rate.png",
+        "time_to_goal.svg",
     ] {
         assert!(a.join(f).exists(), "{f} missing");
     }
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
-    let posthoc = &summary["spaces"]["r2"]["accuracy"]["posthoc"];
-    assert_eq!(posthoc.as_array().unwrap().len(), 6);
-    assert_eq!(summary["seed"], 7);
-    for d in [a, b] {
-        let _ = std::fs::remove_dir_all(d);
+    let acc = &summary["spaces"]["r2"]["accuracy"];
+    // 4 schemes: 6 Tukey-Kramer pairs; 3 signed-rank tests against GRD.
+    assert_eq!(acc["posthoc"].as_array().unwrap().len(), 6);
+    let paired = acc["paired"].as_array().unwrap();
+    assert_eq!(paired.len(), 3);
+    for p in paired {
+        assert_eq!(p["b"], "GRD");
+        let n = p["wins"].as_u64().unwrap()
+            + p["losses"].as_u64().unwrap()
+            + p["ties"].as_u64().unwrap();
+        assert_eq!(n, 12, "{p}");
+        assert!(p["p_holm"].as_f64().unwrap() >= p["p"].as_f64().unwrap());
     }
+    assert_eq!(acc["friedman"]["df"], 3);
+    assert_eq!(summary["spaces"]["r2"]["success"]["GRD"]["n"], 12);
+    assert_eq!(
+        summary["spaces"]["r2"]["mcnemar"].as_array().unwrap().len(),
+        3
+    );
+    assert_eq!(summary["seed"], 7);
+    let _ = std::fs::remove_dir_all(a);
+}
+
+#[test]
+fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
+    let (out, csv) = same_files_for_one_and_two_threads("arm", "arm_trials.csv");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "task,trial,scheme,inference,n_goals,sparsity,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
+    );
+    // 2 tasks x 12 trials x (4 schemes + the no-assistance control).
+    assert_eq!(lines.count(), 2 * 12 * 5);
+    assert!(csv.lines().skip(1).any(|l| l.contains(",USER,")));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("arm_summary.json")).unwrap()).unwrap();
+    let rs = &s["tasks"]["same_orientation"]["onset"]["rank_sum_vs_grd"]["KL"];
+    for k in ["u", "z", "p"] {
+        assert!(rs[k].is_number(), "{k}");
+    }
+    // The control has a success rate but is not among the tested schemes.
+    assert!(s["tasks"]["same_orientation"]["success"]["USER"]["rate"].is_number());
+    let paired = s["tasks"]["same_orientation"]["onset"]["paired"]
+        .as_array()
+        .unwrap();
+    assert_eq!(paired.len(), 3);
+    for f in [
+        "arm_report.md",
+        "fig6_onset.svg",
+        "fig6_accuracy.png",
+        "fig6_success_rate.png",
+        "fig6_time_to_goal.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(out);
 }
 
 fn fails_with(args: &[&str], needle: &str) {
@@ -93,11 +141,30 @@ fn fails_with(args: &[&str], needle: &str) {
 fn bad_input_gets_one_clear_line_and_writes_nothing() {
     fails_with(&["study", "--spaces", "r4"], "r4");
     fails_with(&["study", "--trials", "0"], "trials must be at least 1");
+    fails_with(&["study", "--spaces", "r2,r2"], "twice");
+    fails_with(&["study", "--threads", "0"], "--threads must be at least 1");
+    fails_with(&["arm", "--threads", "0"], "--threads must be at least 1");
     let cfg = std::env::temp_dir().join(format!("host-sim-bad-{}.toml", std::process::id()));
     std::fs::write(&cfg, "[world]\nno_such_key = 1\n").unwrap();
     fails_with(&["study", "--config", cfg.to_str().unwrap()], "no_such_key");
     std::fs::write(&cfg, "[controller.ramp]\nrho1_ng = 1.5\nrho2_ng = 1.2\n").unwrap();
     fails_with(&["study", "--config", cfg.to_str().unwrap()], "rho1 < rho2");
+    std::fs::write(&cfg, "schemes = [\"Kl\"]\n").unwrap();
+    fails_with(
+        &["study", "--config", cfg.to_str().unwrap()],
+        "must include Greedy",
+    );
+    std::fs::write(&cfg, "[world.user]\nkind = \"vertex\"\nspeed = -1.0\n").unwrap();
+    fails_with(
+        &["study", "--config", cfg.to_str().unwrap()],
+        "world.user.speed",
+    );
+    std::fs::write(
+        &cfg,
+        "[world.stop]\nkind = \"per-dimension\"\ntranslation = -1.0\nrotation = 0.02\n",
+    )
+    .unwrap();
+    fails_with(&["study", "--config", cfg.to_str().unwrap()], "world.stop");
     std::fs::write(&cfg, "[world.mode_sets]\nr3 = [[[1, 2]]]\n").unwrap();
     fails_with(
         &["study", "--config", cfg.to_str().unwrap()],
@@ -183,6 +250,12 @@ fn fk_prints_one_json_object() {
     let z = p[2].as_f64().unwrap();
     assert!(z > 0.9 && z < 1.0, "{z}");
     assert!((v["rotation"][2][2].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    // Negative angles parse (the list starts with a minus sign).
+    let o = bin()
+        .args(["fk", "--deg", "-30,40,-50,60,-70,80"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for bad in ["1,2,3", "a,b,c,d,e,f", "1,2,3,4,5,inf"] {
         let o = bin().args(["fk", "--deg", bad]).output().unwrap();
         assert!(!o.status.success(), "{bad}");
@@ -192,32 +265,4 @@ fn fk_prints_one_json_object() {
             "{bad}"
         );
     }
-}
-
-#[test]
-fn arm_study_writes_its_files() {
-    let out = tmp("arm");
-    let o = bin()
-        .args(["--quiet", "arm", "--trials", "6", "--seed", "5", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(out.join("arm_trials.csv")).unwrap();
-    let mut lines = csv.lines();
-    assert_eq!(
-        lines.next().unwrap(),
-        "task,trial,scheme,inference,n_goals,sparsity,steps,reached,onset,total_assistance,accuracy"
-    );
-    assert_eq!(lines.count(), 2 * 6 * 4);
-    let s: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("arm_summary.json")).unwrap()).unwrap();
-    let rs = &s["tasks"]["same_orientation"]["onset"]["rank_sum"];
-    for k in ["u", "z", "p"] {
-        assert!(rs[k].is_number(), "{k}");
-    }
-    for f in ["arm_report.md", "fig6_onset.svg", "fig6_accuracy.png"] {
-        assert!(out.join(f).exists(), "{f}");
-    }
-    let _ = std::fs::remove_dir_all(out);
 }

@@ -1,0 +1,366 @@
+//! The statistics of one study, per group (space or task): summaries,
+//! success rates, the unpaired tests SPEC §6 and §7 ask for, and the paired
+//! tests the design calls for (every condition runs on every trial).
+
+use crate::catalog::{Condition, Group, Metric};
+use crate::engine::Record;
+use crate::stats::{
+    Friedman, KruskalWallis, Pairwise, RankSum, SignedRank, Summary, friedman, holm,
+    kruskal_wallis, mcnemar_exact, paired_difference, rank_sum, signed_rank, summarise, wilson_95,
+};
+use serde::Serialize;
+
+/// A metric's value in one run; "never reached" is an infinite time to goal,
+/// so it ranks behind every reached trial.
+pub fn value(metric: Metric, r: &Record) -> f64 {
+    let o = &r.outcome;
+    match metric {
+        Metric::Onset => o.onset(),
+        Metric::TotalAssistance => o.total_assistance(),
+        Metric::Accuracy => o.accuracy(),
+        Metric::OnsetSeconds => o.onset_seconds(),
+        Metric::TimeToGoal => o.time_to_goal().unwrap_or(f64::INFINITY),
+        Metric::ModeSwitches => f64::from(o.mode_switches),
+    }
+}
+
+/// Success of one condition in one group.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Success {
+    /// Trials.
+    pub n: usize,
+    /// Trials that reached the goal.
+    pub reached: usize,
+    /// `reached / n`.
+    pub rate: f64,
+    /// Wilson 95 % interval of the rate.
+    pub wilson_95: [f64; 2],
+    /// Median time to goal over the reached trials (s).
+    pub median_time_to_goal_s: Option<f64>,
+}
+
+/// McNemar's test of success, one condition against GRD.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct McNemar {
+    /// The condition.
+    pub a: &'static str,
+    /// The baseline.
+    pub b: &'static str,
+    /// Trials only `a` reached.
+    pub only_a: u64,
+    /// Trials only `b` reached.
+    pub only_b: u64,
+    /// Exact two-sided p.
+    pub p: f64,
+    /// Holm-adjusted over the comparisons of the group.
+    pub p_holm: f64,
+}
+
+/// The signed-rank test of one condition against GRD on one metric.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Paired {
+    /// The condition.
+    pub a: &'static str,
+    /// The baseline.
+    pub b: &'static str,
+    /// `W+` of `a - b`.
+    pub w: f64,
+    /// z (positive when `a` is larger).
+    pub z: f64,
+    /// Two-sided p.
+    pub p: f64,
+    /// Holm-adjusted over the comparisons of one metric.
+    pub p_holm: f64,
+    /// Trials on which `a` did better than `b` (by the metric's direction).
+    pub wins: usize,
+    /// Trials on which `a` did worse.
+    pub losses: usize,
+    /// Trials with equal values (dropped by the test).
+    pub ties: usize,
+}
+
+/// One metric in one group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricStats {
+    /// The metric.
+    pub metric: Metric,
+    /// Per condition (time to goal over reached trials only).
+    pub summaries: Vec<(Condition, Summary)>,
+    /// Kruskal-Wallis across the compared schemes.
+    pub kruskal_wallis: KruskalWallis,
+    /// Tukey-Kramer pairs after it.
+    pub posthoc: Vec<Pairwise>,
+    /// Rank-sum of each scheme against GRD.
+    pub rank_sum_vs_grd: Vec<(Condition, RankSum)>,
+    /// Friedman across the compared schemes.
+    pub friedman: Friedman,
+    /// Signed-rank of each scheme against GRD, Holm-adjusted.
+    pub paired: Vec<Paired>,
+}
+
+impl MetricStats {
+    /// The paired comparison of `c` against GRD.
+    pub fn paired_of(&self, c: Condition) -> Option<&Paired> {
+        self.paired.iter().find(|p| p.a == c.name())
+    }
+
+    /// The summary of `c`.
+    pub fn summary_of(&self, c: Condition) -> Option<&Summary> {
+        self.summaries.iter().find(|(x, _)| *x == c).map(|(_, s)| s)
+    }
+}
+
+/// Everything about one group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupStats {
+    /// The group.
+    pub group: Group,
+    /// Trials.
+    pub trials: usize,
+    /// Chance-level accuracy, `1 / n_g` averaged over the trials.
+    pub chance_accuracy: f64,
+    /// Per condition.
+    pub success: Vec<(Condition, Success)>,
+    /// Each scheme against GRD.
+    pub mcnemar: Vec<McNemar>,
+    /// Per metric, in [`Metric::ALL`] order.
+    pub metrics: Vec<MetricStats>,
+}
+
+impl GroupStats {
+    /// The statistics of one metric.
+    pub fn metric(&self, m: Metric) -> Option<&MetricStats> {
+        self.metrics.iter().find(|s| s.metric == m)
+    }
+}
+
+/// Columns of one group: `columns[c][i]` is condition `c` on the group's
+/// `i`-th trial (trials in index order).
+fn columns<'a>(
+    records: &'a [Record],
+    group: Group,
+    conditions: &[Condition],
+) -> Vec<Vec<&'a Record>> {
+    conditions
+        .iter()
+        .map(|&c| {
+            let mut v: Vec<&Record> = records
+                .iter()
+                .filter(|r| r.group == group && r.condition == c)
+                .collect();
+            v.sort_by_key(|r| r.trial);
+            v
+        })
+        .collect()
+}
+
+/// The statistics of every group that has records. The compared schemes
+/// are the assisted conditions, GRD first; the no-assistance control has
+/// summaries and a success rate only.
+pub fn analyse(records: &[Record], groups: &[Group], conditions: &[Condition]) -> Vec<GroupStats> {
+    let compared: Vec<Condition> = conditions
+        .iter()
+        .copied()
+        .filter(|c| c.assisted())
+        .collect();
+    groups
+        .iter()
+        .filter_map(|&g| {
+            let cols = columns(records, g, conditions);
+            let n = cols.first().map_or(0, Vec::len);
+            if n == 0 {
+                return None;
+            }
+            Some(analyse_group(g, conditions, &compared, &cols))
+        })
+        .collect()
+}
+
+fn analyse_group(
+    group: Group,
+    conditions: &[Condition],
+    compared: &[Condition],
+    cols: &[Vec<&Record>],
+) -> GroupStats {
+    let col = |c: Condition| -> &[&Record] {
+        conditions
+            .iter()
+            .position(|x| *x == c)
+            .map_or(&[], |i| cols[i].as_slice())
+    };
+    let base = col(Condition::BASELINE);
+    let trials = base.len();
+    let chance_accuracy = base
+        .iter()
+        .map(|r| 1.0 / r.info.n_goals.max(1) as f64)
+        .sum::<f64>()
+        / trials.max(1) as f64;
+
+    let success = conditions
+        .iter()
+        .map(|&c| {
+            let rs = col(c);
+            let reached = rs.iter().filter(|r| r.outcome.reached).count();
+            let times: Vec<f64> = rs.iter().filter_map(|r| r.outcome.time_to_goal()).collect();
+            let (lo, hi) = wilson_95(reached as u64, rs.len() as u64);
+            (
+                c,
+                Success {
+                    n: rs.len(),
+                    reached,
+                    rate: reached as f64 / rs.len().max(1) as f64,
+                    wilson_95: [lo, hi],
+                    median_time_to_goal_s: (!times.is_empty()).then(|| summarise(&times).median),
+                },
+            )
+        })
+        .collect();
+
+    let others: Vec<Condition> = compared
+        .iter()
+        .copied()
+        .filter(|c| *c != Condition::BASELINE)
+        .collect();
+    let mut mcnemar: Vec<McNemar> = others
+        .iter()
+        .map(|&c| {
+            let (mut only_a, mut only_b) = (0, 0);
+            for (a, b) in col(c).iter().zip(base) {
+                match (a.outcome.reached, b.outcome.reached) {
+                    (true, false) => only_a += 1,
+                    (false, true) => only_b += 1,
+                    _ => {}
+                }
+            }
+            McNemar {
+                a: c.name(),
+                b: Condition::BASELINE.name(),
+                only_a,
+                only_b,
+                p: mcnemar_exact(only_a, only_b),
+                p_holm: 1.0,
+            }
+        })
+        .collect();
+    let adj = holm(&mcnemar.iter().map(|m| m.p).collect::<Vec<_>>());
+    for (m, p) in mcnemar.iter_mut().zip(adj) {
+        m.p_holm = p;
+    }
+
+    let metrics = Metric::ALL
+        .iter()
+        .map(|&m| {
+            let values =
+                |c: Condition| -> Vec<f64> { col(c).iter().map(|r| value(m, r)).collect() };
+            let summaries = conditions
+                .iter()
+                .map(|&c| {
+                    let v: Vec<f64> = values(c).into_iter().filter(|x| x.is_finite()).collect();
+                    (c, summarise(&v))
+                })
+                .collect();
+            let groups: Vec<(&str, Vec<f64>)> =
+                compared.iter().map(|&c| (c.name(), values(c))).collect();
+            let refs: Vec<(&str, &[f64])> =
+                groups.iter().map(|(n, v)| (*n, v.as_slice())).collect();
+            let (kw, posthoc) = kruskal_wallis(&refs);
+            let base_v = values(Condition::BASELINE);
+            let rank_sum_vs_grd = others
+                .iter()
+                .map(|&c| (c, rank_sum(&values(c), &base_v)))
+                .collect();
+            let col_refs: Vec<&[f64]> = groups.iter().map(|(_, v)| v.as_slice()).collect();
+            let fr = friedman(&col_refs);
+            let mut paired: Vec<Paired> = others
+                .iter()
+                .map(|&c| paired_row(m, c, &values(c), &base_v))
+                .collect();
+            let adj = holm(&paired.iter().map(|p| p.p).collect::<Vec<_>>());
+            for (p, h) in paired.iter_mut().zip(adj) {
+                p.p_holm = h;
+            }
+            MetricStats {
+                metric: m,
+                summaries,
+                kruskal_wallis: kw,
+                posthoc,
+                rank_sum_vs_grd,
+                friedman: fr,
+                paired,
+            }
+        })
+        .collect();
+    GroupStats {
+        group,
+        trials,
+        chance_accuracy,
+        success,
+        mcnemar,
+        metrics,
+    }
+}
+
+fn paired_row(metric: Metric, c: Condition, a: &[f64], b: &[f64]) -> Paired {
+    let SignedRank { w, z, p, .. } = signed_rank(a, b);
+    let (mut wins, mut losses, mut ties) = (0, 0, 0);
+    for (&x, &y) in a.iter().zip(b) {
+        let d = paired_difference(x, y);
+        if d == 0.0 || d.is_nan() {
+            ties += 1;
+        } else if (d < 0.0) == metric.lower_is_better() {
+            wins += 1;
+        } else {
+            losses += 1;
+        }
+    }
+    Paired {
+        a: c.name(),
+        b: Condition::BASELINE.name(),
+        w,
+        z,
+        p,
+        p_holm: p,
+        wins,
+        losses,
+        ties,
+    }
+}
+
+/// One group's statistics as JSON (the `summary.json` schema of the
+/// README).
+pub fn group_json(g: &GroupStats) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    out.insert("trials".into(), g.trials.into());
+    out.insert("chance_accuracy".into(), g.chance_accuracy.into());
+    let success: serde_json::Map<String, serde_json::Value> = g
+        .success
+        .iter()
+        .map(|(c, s)| (c.name().to_string(), serde_json::json!(s)))
+        .collect();
+    out.insert("success".into(), success.into());
+    out.insert("mcnemar".into(), serde_json::json!(g.mcnemar));
+    for m in &g.metrics {
+        let schemes: serde_json::Map<String, serde_json::Value> = m
+            .summaries
+            .iter()
+            .map(|(c, s)| (c.name().to_string(), serde_json::json!(s)))
+            .collect();
+        let rank_sum: serde_json::Map<String, serde_json::Value> = m
+            .rank_sum_vs_grd
+            .iter()
+            .map(|(c, r)| (c.name().to_string(), serde_json::json!(r)))
+            .collect();
+        out.insert(
+            m.metric.name().into(),
+            serde_json::json!({
+                "schemes": schemes,
+                "kruskal_wallis": m.kruskal_wallis,
+                "posthoc": m.posthoc,
+                "rank_sum_vs_grd": rank_sum,
+                "friedman": m.friedman,
+                "paired": m.paired,
+            }),
+        );
+    }
+    out.into()
+}

@@ -1,0 +1,87 @@
+//! `host-sim bench`: trials per second for each group and condition of
+//! both studies, through the same engine the studies use.
+
+use crate::arm::{ArmConfig, ArmStudy};
+use crate::config::{Preset, StudyConfig};
+use crate::engine::Study;
+use crate::point::PointStudy;
+use anyhow::{Result, bail};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Flags of `bench`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Trials per group.
+    #[arg(long, default_value_t = 500)]
+    pub trials: u32,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Runs it.
+pub fn run(a: Args) -> Result<()> {
+    if a.trials == 0 {
+        bail!("--trials must be at least 1");
+    }
+    let pool = super::pool(a.threads)?;
+    say!(
+        "{} threads, {} trials per group and condition (default configurations)",
+        pool.current_num_threads(),
+        a.trials
+    );
+    say!("group                           scheme  trials/s   ms/trial");
+    let points = PointStudy {
+        config: StudyConfig::preset(Preset::Paper),
+    };
+    let total = time_study(&pool, &points, a.trials)?;
+    say!(
+        "projected default study ({} trials x {} spaces x {} conditions): {:.1} s",
+        points.trials(),
+        points.groups().len(),
+        points.conditions().len(),
+        total * f64::from(points.trials()) / f64::from(a.trials)
+    );
+    let arm = ArmStudy::mico(ArmConfig::default());
+    let total = time_study(&pool, &arm, a.trials)?;
+    say!(
+        "projected default arm study ({} trials x {} tasks x {} conditions): {:.1} s",
+        arm.trials(),
+        arm.groups().len(),
+        arm.conditions().len(),
+        total * f64::from(arm.trials()) / f64::from(a.trials)
+    );
+    Ok(())
+}
+
+/// Times every condition of every group of `study` over `trials` trials;
+/// prints a row each and returns the seconds spent.
+fn time_study<S: Study>(pool: &rayon::ThreadPool, study: &S, trials: u32) -> Result<f64> {
+    let mut total = 0.0;
+    for g in study.groups() {
+        let setups: Vec<S::Trial> = (0..trials)
+            .map(|i| study.draw(g, i))
+            .collect::<Result<_>>()?;
+        for c in study.conditions() {
+            let t0 = Instant::now();
+            pool.install(|| {
+                setups
+                    .par_iter()
+                    .map(|t| study.run(t, c, false).map(|_| ()))
+                    .collect::<Result<Vec<()>>>()
+            })?;
+            let dt = t0.elapsed().as_secs_f64();
+            total += dt;
+            let n = setups.len() as f64;
+            say!(
+                "{:<31} {:<6} {:>9.0} {:>10.3}",
+                g.title(),
+                c.name(),
+                n / dt,
+                1000.0 * dt / n
+            );
+        }
+    }
+    Ok(total)
+}

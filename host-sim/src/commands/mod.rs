@@ -1,0 +1,77 @@
+//! The subcommands of `host-sim`, one module each; `main.rs` only parses
+//! and dispatches. Every error reaches `main` as one line and exit status 2.
+
+/// `println!` that ends the program quietly when stdout is closed (a pager
+/// or `head` that has read enough), instead of panicking on the broken pipe.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($t)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// `print!` with the same behaviour as `say!`.
+macro_rules! say_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if write!(std::io::stdout(), $($t)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+pub mod arm;
+pub mod bench;
+pub mod config;
+pub mod fk;
+pub mod golden;
+pub mod study;
+pub mod trial;
+
+use crate::engine::{Study, run_study};
+use crate::output::{check_writable, write_all};
+use crate::report::{console_summary, outputs};
+use anyhow::{Context, Result, bail};
+use std::path::Path;
+use std::time::Instant;
+
+/// A worker pool of `threads` threads (all cores when `None`); 0 is an error.
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")
+}
+
+/// Runs a whole study on `threads` and writes every output into `out`:
+/// the one path of the point-robot and the arm studies.
+pub fn run_and_write<S: Study>(
+    study: &S,
+    threads: Option<usize>,
+    out: &Path,
+    quiet: bool,
+) -> Result<()> {
+    let pool = pool(threads)?;
+    check_writable(out)?;
+    let t0 = Instant::now();
+    let records = pool.install(|| run_study(study, quiet))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let (artifacts, stats) = outputs(study, &records, seconds)?;
+    let written = write_all(out, &artifacts)?;
+    let conditions = study.conditions();
+    say_raw!("{}", console_summary(&stats, &conditions));
+    let trials = records.len() / conditions.len().max(1);
+    say!(
+        "{trials} trials x {} conditions in {seconds:.2} s ({:.0} runs/s); wrote {} files to {}",
+        conditions.len(),
+        records.len() as f64 / seconds.max(1e-9),
+        written.len(),
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,366 @@
+//! One episode: a simulated user drives one controller through one trial,
+//! the world integrates the blended command with the robot's own
+//! kinematics, and the run ends at the step limit or when the stop rule
+//! holds. The same loop serves the point robots, the arm and the golden-trace
+//! recorder (generic over the core's precision `R`).
+
+use crate::user::SimulatedUser;
+use anyhow::{Result, anyhow};
+use intent_core::{
+    Command, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real, Space,
+    TickOutput,
+};
+use serde::{Deserialize, Serialize};
+
+/// When a trial ends early: the intended goal is reached.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
+pub enum StopRule {
+    /// Every translational dimension within `translation` (m) and every
+    /// rotational one within `rotation` (rad) of the goal. With thresholds
+    /// at least the user's step `v dt`, the always-commanding user, who
+    /// oscillates by one step about a reached coordinate, can satisfy it.
+    PerDimension {
+        /// Per translational dimension (m).
+        translation: f64,
+        /// Per rotational dimension (rad).
+        rotation: f64,
+    },
+    /// The task-space distance (all `n_k` dimensions, radians counted as
+    /// metres) at most `distance`.
+    Absolute {
+        /// Threshold.
+        distance: f64,
+    },
+    /// The translational distance at most `translation` (m) and the norm of
+    /// the rotational error at most `rotation` (rad).
+    Norms {
+        /// Translational threshold (m).
+        translation: f64,
+        /// Rotational threshold (rad).
+        rotation: f64,
+    },
+    /// The translational distance below `fraction` of the starting one and
+    /// every rotational error below `angle` (rad): the authors' code.
+    Relative {
+        /// Fraction of the starting translational distance.
+        fraction: f64,
+        /// Rotational threshold (rad).
+        angle: f64,
+    },
+}
+
+impl StopRule {
+    /// Whether `delta` (robot to goal) satisfies the rule in `space`, with
+    /// `start_distance` the translational distance at the start.
+    pub fn reached(&self, delta: &Command<f64>, start_distance: f64, space: Space) -> bool {
+        let nt = space.n_translational();
+        let nk = space.n_dims();
+        let norm = |r: core::ops::Range<usize>| r.map(|k| delta[k] * delta[k]).sum::<f64>().sqrt();
+        match *self {
+            StopRule::PerDimension {
+                translation,
+                rotation,
+            } => {
+                (0..nt).all(|k| delta[k].abs() <= translation)
+                    && (nt..nk).all(|k| delta[k].abs() <= rotation)
+            }
+            StopRule::Absolute { distance } => intent_core::pose::norm_n(delta, nk) <= distance,
+            StopRule::Norms {
+                translation,
+                rotation,
+            } => norm(0..nt) <= translation && norm(nt..nk) <= rotation,
+            StopRule::Relative { fraction, angle } => {
+                norm(0..nt) <= fraction * start_distance
+                    && (nt..nk).all(|k| delta[k].abs() <= angle)
+            }
+        }
+    }
+
+    /// Checks every value, naming the first bad one under `key`.
+    pub fn validate(&self, key: &str) -> Result<()> {
+        let ok = |x: f64| x.is_finite() && x >= 0.0;
+        let good = match *self {
+            StopRule::PerDimension {
+                translation,
+                rotation,
+            }
+            | StopRule::Norms {
+                translation,
+                rotation,
+            } => ok(translation) && ok(rotation),
+            StopRule::Absolute { distance } => ok(distance),
+            StopRule::Relative { fraction, angle } => ok(fraction) && fraction < 1.0 && ok(angle),
+        };
+        if good {
+            Ok(())
+        } else {
+            Err(anyhow!(
+                "{key}: thresholds must be non-negative numbers (fraction below 1)"
+            ))
+        }
+    }
+}
+
+/// What one episode measured. The metrics of SPEC §6 derive from it
+/// ([`crate::catalog::Metric`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Control periods run.
+    pub steps: u32,
+    /// The protocol's step limit.
+    pub max_steps: u32,
+    /// The control period (s).
+    pub dt: f64,
+    /// Whether the stop rule held.
+    pub reached: bool,
+    /// First step (0-based) with `alpha > 0` toward the intended goal.
+    pub onset_step: Option<u32>,
+    /// Steps with `alpha > 0` toward the intended goal.
+    pub assisted_steps: u32,
+    /// Steps whose most probable goal was unique and the intended one.
+    pub correct_steps: u32,
+    /// Ticks on which the controller changed the mode.
+    pub mode_switches: u32,
+    /// Robot positions (x, y, z), start included, when recorded.
+    pub path: Vec<[f64; 3]>,
+}
+
+/// Value of `onset` for a trial in which assistance never began.
+pub const ONSET_NEVER: f64 = 1.0;
+
+impl Outcome {
+    fn per_step(&self, count: u32) -> f64 {
+        f64::from(count) / f64::from(self.steps.max(1))
+    }
+
+    /// Onset as a fraction of the steps run, [`ONSET_NEVER`] when never.
+    pub fn onset(&self) -> f64 {
+        self.onset_step.map_or(ONSET_NEVER, |s| self.per_step(s))
+    }
+
+    /// Fraction of steps assisted toward the intended goal.
+    pub fn total_assistance(&self) -> f64 {
+        self.per_step(self.assisted_steps)
+    }
+
+    /// Fraction of steps whose unique most probable goal was the intended one.
+    pub fn accuracy(&self) -> f64 {
+        self.per_step(self.correct_steps)
+    }
+
+    /// Onset in seconds; the protocol's full duration when never.
+    pub fn onset_seconds(&self) -> f64 {
+        f64::from(self.onset_step.unwrap_or(self.max_steps)) * self.dt
+    }
+
+    /// Seconds until the goal was reached.
+    pub fn time_to_goal(&self) -> Option<f64> {
+        self.reached.then(|| f64::from(self.steps) * self.dt)
+    }
+}
+
+/// The index of the most probable goal when it is the only one with that
+/// probability; `None` on a tie for the maximum (a uniform distribution
+/// predicts nothing).
+pub fn unique_argmax<R: Real>(p: &[R]) -> Option<usize> {
+    let (mut best, mut count) = (0, 0);
+    for (i, &x) in p.iter().enumerate() {
+        if count == 0 || x > p[best] {
+            best = i;
+            count = 1;
+        } else if x == p[best] {
+            count += 1;
+        }
+    }
+    (count == 1).then_some(best)
+}
+
+/// One trial's setting for one controller.
+#[derive(Debug, Clone)]
+pub struct Episode<R: Real, K: Kinematics<R> + Clone> {
+    /// The robot.
+    pub kinematics: K,
+    /// The controller's configuration.
+    pub config: ControllerConfig<R>,
+    /// The goals.
+    pub goals: GoalSet<R>,
+    /// The mode set.
+    pub modes: ModeSet,
+    /// The mode at the start.
+    pub initial_mode: usize,
+    /// The robot's state at the start.
+    pub start: K::State,
+    /// The user's intended goal (hidden from the controller).
+    pub intended: usize,
+    /// Control periods at most.
+    pub max_steps: u32,
+    /// The early stop.
+    pub stop: StopRule,
+}
+
+/// What the loop passes to an observer after each tick.
+#[derive(Debug)]
+pub struct TickRecord<'a, R: Real, K: Kinematics<R>> {
+    /// The user's command.
+    pub user: &'a Command<R>,
+    /// The state the tick saw.
+    pub state: &'a K::State,
+    /// The controller's output.
+    pub output: &'a TickOutput<R>,
+}
+
+fn widen<R: Real>(d: &Command<R>) -> Command<f64> {
+    d.map(|x| x.to_f64())
+}
+
+/// Runs one episode. The user sees the task-space difference to the
+/// intended goal (computed in `R`, widened to f64), the stop rule likewise;
+/// `observe` is called after every tick. With `record`, the path is kept.
+pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
+    ep: &Episode<R, K>,
+    user: &mut SimulatedUser,
+    record: bool,
+    mut observe: impl FnMut(TickRecord<'_, R, K>),
+) -> Result<Outcome> {
+    let mut c = Controller::new(
+        ep.kinematics.clone(),
+        ep.config,
+        ep.goals.clone(),
+        ep.modes.clone(),
+        ep.initial_mode,
+        &ep.start,
+    )
+    .map_err(|e| anyhow!("controller: {e}"))?;
+    let goal = *ep
+        .goals
+        .poses()
+        .get(ep.intended)
+        .ok_or_else(|| anyhow!("intended goal {} out of range", ep.intended))?;
+    let space = ep.kinematics.space();
+    let to_goal = |x: &K::State| -> Result<Command<R>> {
+        ep.kinematics
+            .pose(x)
+            .delta_to(&goal)
+            .map_err(|e| anyhow!("{e}"))
+    };
+    let position = |x: &K::State| -> [f64; 3] {
+        let p: Pose<R> = ep.kinematics.pose(x);
+        let v = p.position3();
+        [v[0].to_f64(), v[1].to_f64(), v[2].to_f64()]
+    };
+    let mut x = ep.start;
+    let d0 = widen(&to_goal(&x)?);
+    let start_distance = (0..space.n_translational())
+        .map(|k| d0[k] * d0[k])
+        .sum::<f64>()
+        .sqrt();
+    let mut out = Outcome {
+        steps: 0,
+        max_steps: ep.max_steps,
+        dt: ep.config.dt.to_f64(),
+        reached: false,
+        onset_step: None,
+        assisted_steps: 0,
+        correct_steps: 0,
+        mode_switches: 0,
+        path: Vec::new(),
+    };
+    if record {
+        out.path.push(position(&x));
+    }
+    for t in 0..ep.max_steps {
+        let d = widen(&to_goal(&x)?);
+        let mode = ep.modes.get(c.mode()).unwrap_or(ep.modes.modes()[0]);
+        let u: Command<R> = user.command(mode, &d).map(R::lit);
+        let tick = c.tick(&u, &x).map_err(|e| anyhow!("tick {t}: {e}"))?;
+        observe(TickRecord {
+            user: &u,
+            state: &x,
+            output: &tick,
+        });
+        out.steps += 1;
+        if usize::from(tick.goal) == ep.intended && tick.alpha > R::zero() {
+            out.assisted_steps += 1;
+            out.onset_step.get_or_insert(t);
+        }
+        if unique_argmax(tick.distribution.probabilities()) == Some(ep.intended) {
+            out.correct_steps += 1;
+        }
+        out.mode_switches += u32::from(tick.mode_changed);
+        x = ep.kinematics.step(&x, &tick.command, ep.config.dt);
+        if record {
+            out.path.push(position(&x));
+        }
+        if ep
+            .stop
+            .reached(&widen(&to_goal(&x)?), start_distance, space)
+        {
+            out.reached = true;
+            break;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unique_argmax_rejects_ties() {
+        assert_eq!(unique_argmax(&[0.25f64, 0.25, 0.25, 0.25]), None);
+        assert_eq!(unique_argmax(&[0.4f64, 0.4, 0.2]), None);
+        assert_eq!(unique_argmax(&[0.2f64, 0.5, 0.3]), Some(1));
+        assert_eq!(unique_argmax(&[0.3f64, 0.3, 0.4]), Some(2));
+        assert_eq!(unique_argmax::<f64>(&[]), None);
+    }
+
+    #[test]
+    fn per_dimension_rule_hand_worked() {
+        let rule = StopRule::PerDimension {
+            translation: 0.02,
+            rotation: 0.02,
+        };
+        let mut d = Command::zeros();
+        d[0] = 0.02;
+        d[1] = -0.019;
+        d[2] = 0.5; // SE(2) heading error
+        assert!(!rule.reached(&d, 1.0, Space::Se2));
+        d[2] = -0.02;
+        assert!(rule.reached(&d, 1.0, Space::Se2));
+        // In R2 the third component is not a dimension.
+        d[2] = 0.5;
+        assert!(rule.reached(&d, 1.0, Space::R2));
+        d[0] = 0.0201;
+        assert!(!rule.reached(&d, 1.0, Space::R2));
+    }
+
+    #[test]
+    fn outcome_metrics_hand_worked() {
+        let o = Outcome {
+            steps: 40,
+            max_steps: 120,
+            dt: 0.1,
+            reached: true,
+            onset_step: Some(10),
+            assisted_steps: 20,
+            correct_steps: 30,
+            mode_switches: 3,
+            path: Vec::new(),
+        };
+        assert_eq!(o.onset(), 0.25);
+        assert_eq!(o.total_assistance(), 0.5);
+        assert_eq!(o.accuracy(), 0.75);
+        assert_eq!(o.onset_seconds(), 1.0);
+        assert_eq!(o.time_to_goal(), Some(4.0));
+        let never = Outcome {
+            onset_step: None,
+            reached: false,
+            ..o
+        };
+        assert_eq!(never.onset(), ONSET_NEVER);
+        assert_eq!(never.onset_seconds(), 12.0);
+        assert_eq!(never.time_to_goal(), None);
+    }
+}
