@@ -280,7 +280,8 @@ where
         .margin(16)
         .x_label_area_size(40)
         .y_label_area_size(56)
-        .build_cartesian_2d(-0.5f64..(n - 0.5), (-0.1 * fig.y_max)..top)
+        // Two spare slots on the right keep the legend off the data.
+        .build_cartesian_2d(-0.5f64..(n + 1.5), (-0.1 * fig.y_max)..top)
         .map_err(e)?;
     chart
         .configure_mesh()

@@ -296,4 +296,42 @@ mod tests {
     fn study_stop() -> crate::episode::StopRule {
         StudyConfig::preset(Preset::Paper).world.stop
     }
+
+    #[test]
+    fn information_keeps_the_user_in_a_finished_mode_where_grd_moves_on() {
+        // R2 trial 6 of seed 2018 (DNF, 4 goals, all of them above the
+        // start): moving along x separates the goals best, so KL keeps the
+        // user in mode [1] after x is done. The user then oscillates by one
+        // step about the goal's x, which carries no net evidence: the DNF
+        // relaxes toward uniform, alpha stays 0 and y (0.99 m to go) is
+        // never driven. GRD switches to y, where the distance is, and
+        // reaches the goal.
+        let study = PointStudy {
+            config: StudyConfig::preset(Preset::Paper),
+        };
+        let setup = TrialSetup::draw(&study.config, Space::R2, 6).unwrap();
+        assert!(matches!(setup.inference, Inference::Dnf(_)));
+        let goal = setup.goals.poses()[setup.intended];
+        let kl = study.episode(&setup, Condition::Scheme(SelectionScheme::Kl));
+        let mut user = SimulatedUser::new(study.config.world.user, None, setup.user_seed);
+        let mut ticks = Vec::new();
+        let o = run_episode(&kl, &mut user, false, |t| {
+            ticks.push((
+                t.output.mode,
+                t.output.alpha,
+                t.state.delta_to(&goal).unwrap(),
+            ));
+        })
+        .unwrap();
+        assert!(!o.reached);
+        for (mode, alpha, d) in &ticks[80..] {
+            assert_eq!(*mode, 0, "KL stays in mode [1]");
+            assert_eq!(*alpha, 0.0);
+            assert!(d[0].abs() <= 0.02 && d[1] > 0.9, "{d}");
+        }
+        let grd = study
+            .run(&setup, Condition::Scheme(SelectionScheme::Greedy), false)
+            .unwrap();
+        assert!(grd.reached);
+    }
 }
