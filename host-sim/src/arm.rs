@@ -5,8 +5,8 @@
 
 pub use crate::catalog::Task;
 use crate::catalog::{Condition, Group};
-use crate::config::{conditions, overlay, parse_table, ramp_for, read_text, validate_schemes};
-use crate::engine::{Study, TrialInfo, trial_seed};
+use crate::config::{overlay, parse_table, ramp_for, read_text, validate_schemes};
+use crate::engine::{Settings, Study, TrialInfo, trial_seed};
 use crate::episode::{Episode, Outcome, StopRule, run_episode};
 use crate::report::{self, Layout};
 use crate::user::{SimulatedUser, UserModel};
@@ -337,6 +337,12 @@ impl ArmStudy {
 }
 
 impl Study for ArmStudy {
+    type Config = ArmConfig;
+
+    fn config(&self) -> &ArmConfig {
+        &self.config
+    }
+
     type Trial = ArmTrial;
 
     fn layout(&self) -> &'static Layout {
@@ -347,16 +353,9 @@ impl Study for ArmStudy {
         Task::ALL.iter().map(|&t| Group::Task(t)).collect()
     }
 
-    fn trials(&self) -> u32 {
-        self.config.trials
-    }
-
-    fn conditions(&self) -> Vec<Condition> {
-        conditions(&self.config.schemes, self.config.no_assistance_control)
-    }
-
-    fn seed(&self) -> u64 {
-        self.config.seed
+    fn protocol_settings(&self) -> Settings<'_> {
+        let c = &self.config;
+        Settings::new(c.seed, c.trials, &c.schemes, c.no_assistance_control)
     }
 
     fn draw(&self, group: Group, index: u32) -> Result<ArmTrial> {
@@ -393,10 +392,6 @@ impl Study for ArmStudy {
             c.sparsity_max,
             c.stop
         )
-    }
-
-    fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.config).unwrap_or_default()
     }
 }
 

@@ -72,22 +72,66 @@ impl Record {
     }
 }
 
+/// What every study's configuration says about its size and conditions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings<'a> {
+    /// Study seed.
+    pub seed: u64,
+    /// Trials per group.
+    pub trials: u32,
+    /// The mode-selection schemes (GRD among them).
+    pub schemes: &'a [intent_core::SelectionScheme],
+    /// Whether the no-assistance control runs too.
+    pub control: bool,
+}
+
+impl<'a> Settings<'a> {
+    /// Settings from their four values.
+    pub const fn new(
+        seed: u64,
+        trials: u32,
+        schemes: &'a [intent_core::SelectionScheme],
+        control: bool,
+    ) -> Self {
+        Self {
+            seed,
+            trials,
+            schemes,
+            control,
+        }
+    }
+}
+
 /// A study: its groups, how trial `i` of a group is drawn, and how one
 /// condition runs on it. The point-robot study and the arm study implement
 /// it; everything after (records, statistics, report, figures) is shared.
 pub trait Study: Sync {
     /// One trial's randomised initial conditions, shared by every condition.
     type Trial: Send + Sync;
+    /// The study's configuration.
+    type Config: serde::Serialize;
+    /// Its configuration.
+    fn config(&self) -> &Self::Config;
     /// File names, columns, claims.
     fn layout(&self) -> &'static Layout;
     /// The groups, in report order.
     fn groups(&self) -> Vec<Group>;
+    /// Seed, size and conditions.
+    fn protocol_settings(&self) -> Settings<'_>;
     /// Trials per group.
-    fn trials(&self) -> u32;
-    /// The conditions every trial runs, GRD first.
-    fn conditions(&self) -> Vec<Condition>;
+    fn trials(&self) -> u32 {
+        self.protocol_settings().trials
+    }
+    /// The conditions every trial runs: GRD, the other schemes in the
+    /// order configured, then the no-assistance control when asked for.
+    fn conditions(&self) -> Vec<Condition> {
+        let s = self.protocol_settings();
+        crate::config::conditions(s.schemes, s.control)
+    }
     /// The study seed.
-    fn seed(&self) -> u64;
+    fn seed(&self) -> u64 {
+        self.protocol_settings().seed
+    }
     /// Draws trial `index` of `group`.
     fn draw(&self, group: Group, index: u32) -> Result<Self::Trial>;
     /// The trial's description.
@@ -97,7 +141,9 @@ pub trait Study: Sync {
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
     /// The full configuration, for `summary.json`.
-    fn config_json(&self) -> serde_json::Value;
+    fn config_json(&self) -> serde_json::Value {
+        serde_json::to_value(self.config()).unwrap_or_default()
+    }
 }
 
 /// Runs trials `range` of `group` under every condition, in parallel,

@@ -3,7 +3,7 @@
 
 use crate::catalog::{Condition, Group};
 use crate::config::StudyConfig;
-use crate::engine::{Study, TrialInfo, trial_seed};
+use crate::engine::{Settings, Study, TrialInfo, trial_seed};
 use crate::episode::{Episode, Outcome, run_episode};
 use crate::report::{self, Layout};
 use crate::user::SimulatedUser;
@@ -143,6 +143,12 @@ impl PointStudy {
 }
 
 impl Study for PointStudy {
+    type Config = StudyConfig;
+
+    fn config(&self) -> &StudyConfig {
+        &self.config
+    }
+
     type Trial = TrialSetup;
 
     fn layout(&self) -> &'static Layout {
@@ -157,16 +163,9 @@ impl Study for PointStudy {
             .collect()
     }
 
-    fn trials(&self) -> u32 {
-        self.config.trials
-    }
-
-    fn conditions(&self) -> Vec<Condition> {
-        self.config.conditions()
-    }
-
-    fn seed(&self) -> u64 {
-        self.config.seed
+    fn protocol_settings(&self) -> Settings<'_> {
+        let c = &self.config;
+        Settings::new(c.seed, c.trials, &c.schemes, c.no_assistance_control)
     }
 
     fn draw(&self, group: Group, index: u32) -> anyhow::Result<TrialSetup> {
@@ -202,10 +201,6 @@ impl Study for PointStudy {
             c.world.user,
             c.world.stop
         )
-    }
-
-    fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.config).unwrap_or_default()
     }
 }
 

@@ -7,18 +7,9 @@ use std::path::PathBuf;
 /// Flags of `arm`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Trials per task.
-    #[arg(long)]
-    pub trials: Option<u32>,
-    /// Study seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// TOML file whose keys replace the defaults.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
+    /// Trials, seed, threads, config file.
+    #[command(flatten)]
+    pub run: super::RunArgs,
     /// Output directory.
     #[arg(long, default_value = "results/arm")]
     pub out: PathBuf,
@@ -26,16 +17,12 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
-    let mut c = match &a.config {
+    let mut c = match &a.run.config {
         Some(p) => ArmConfig::from_toml_file(p)?,
         None => ArmConfig::default(),
     };
-    if let Some(t) = a.trials {
-        c.trials = t;
-    }
-    if let Some(s) = a.seed {
-        c.seed = s;
-    }
+    c.trials = a.run.trials.unwrap_or(c.trials);
+    c.seed = a.run.seed.unwrap_or(c.seed);
     c.validate()?;
-    super::run_and_write(&ArmStudy::mico(c), a.threads, &a.out, quiet)
+    super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, quiet)
 }

@@ -35,29 +35,24 @@ pub fn run(a: Args) -> Result<()> {
     let points = PointStudy {
         config: StudyConfig::preset(Preset::Paper),
     };
-    let total = time_study(&pool, &points, a.trials)?;
-    say!(
-        "projected default study ({} trials x {} spaces x {} conditions): {:.1} s",
-        points.trials(),
-        points.groups().len(),
-        points.conditions().len(),
-        total * f64::from(points.trials()) / f64::from(a.trials)
-    );
-    let arm = ArmStudy::mico(ArmConfig::default());
-    let total = time_study(&pool, &arm, a.trials)?;
-    say!(
-        "projected default arm study ({} trials x {} tasks x {} conditions): {:.1} s",
-        arm.trials(),
-        arm.groups().len(),
-        arm.conditions().len(),
-        total * f64::from(arm.trials()) / f64::from(a.trials)
-    );
+    time_study(&pool, &points, a.trials, "study")?;
+    time_study(
+        &pool,
+        &ArmStudy::mico(ArmConfig::default()),
+        a.trials,
+        "arm study",
+    )?;
     Ok(())
 }
 
-/// Times every condition of every group of `study` over `trials` trials;
-/// prints a row each and returns the seconds spent.
-fn time_study<S: Study>(pool: &rayon::ThreadPool, study: &S, trials: u32) -> Result<f64> {
+/// Times every condition of every group of `study` over `trials` trials,
+/// prints a row each, and the time the default run would take.
+fn time_study<S: Study>(
+    pool: &rayon::ThreadPool,
+    study: &S,
+    trials: u32,
+    name: &str,
+) -> Result<()> {
     let mut total = 0.0;
     for g in study.groups() {
         let setups: Vec<S::Trial> = (0..trials)
@@ -83,5 +78,12 @@ fn time_study<S: Study>(pool: &rayon::ThreadPool, study: &S, trials: u32) -> Res
             );
         }
     }
-    Ok(total)
+    say!(
+        "projected default {name} ({} trials x {} groups x {} conditions): {:.1} s",
+        study.trials(),
+        study.groups().len(),
+        study.conditions().len(),
+        total * f64::from(study.trials()) / f64::from(trials)
+    );
+    Ok(())
 }

@@ -35,7 +35,25 @@ use crate::output::{check_writable, write_all};
 use crate::report::{console_summary, outputs};
 use anyhow::{Context, Result, bail};
 use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
+
+/// The flags every study command takes.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RunArgs {
+    /// Trials per group (space or task).
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Study seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// TOML file whose keys replace the defaults (the preset's).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+}
 
 /// A worker pool of `threads` threads (all cores when `None`); 0 is an error.
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {

@@ -11,18 +11,9 @@ pub struct Args {
     /// Spaces to run (comma-separated).
     #[arg(long, value_delimiter = ',', value_enum)]
     pub spaces: Option<Vec<SpaceName>>,
-    /// Trials per space.
-    #[arg(long)]
-    pub trials: Option<u32>,
-    /// Study seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// TOML file whose keys replace the preset's.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
+    /// Trials, seed, threads, config file.
+    #[command(flatten)]
+    pub run: super::RunArgs,
     /// Parameter preset.
     #[arg(long, value_enum, default_value = "paper")]
     pub preset: Preset,
@@ -35,10 +26,7 @@ impl Default for Args {
     fn default() -> Self {
         Self {
             spaces: None,
-            trials: None,
-            seed: None,
-            threads: None,
-            config: None,
+            run: super::RunArgs::default(),
             preset: Preset::Paper,
             out: PathBuf::from("results"),
         }
@@ -47,16 +35,12 @@ impl Default for Args {
 
 /// The configuration the flags describe, validated.
 pub fn config(a: &Args) -> Result<StudyConfig> {
-    let mut c = StudyConfig::load(a.preset, a.config.as_deref())?;
+    let mut c = StudyConfig::load(a.preset, a.run.config.as_deref())?;
     if let Some(s) = &a.spaces {
         c.spaces = s.clone();
     }
-    if let Some(t) = a.trials {
-        c.trials = t;
-    }
-    if let Some(s) = a.seed {
-        c.seed = s;
-    }
+    c.trials = a.run.trials.unwrap_or(c.trials);
+    c.seed = a.run.seed.unwrap_or(c.seed);
     c.validate()?;
     Ok(c)
 }
@@ -66,5 +50,5 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let study = PointStudy {
         config: config(&a)?,
     };
-    super::run_and_write(&study, a.threads, &a.out, quiet)
+    super::run_and_write(&study, a.run.threads, &a.out, quiet)
 }
