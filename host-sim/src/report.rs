@@ -250,13 +250,13 @@ pub fn paired_verdict(claim: &Claim, g: &GroupStats, conditions: &[Condition]) -
         let ok = better(claim.metric, p.z) && (!claim.significant || p.p_holm < claim.alpha);
         supported |= ok;
         parts.push(format!(
-            "{} {}/{}/{} z = {:.2}, p_Holm = {:.1e}",
+            "{} {}/{}/{} z = {:.2}, p_Holm = {}",
             c.name(),
             p.wins,
             p.losses,
             p.ties,
             p.z,
-            p.p_holm
+            fmt_p(p.p_holm)
         ));
     }
     Verdict {
@@ -284,7 +284,7 @@ pub fn unpaired_verdict(
     match unpaired {
         Unpaired::TukeyKramer => {
             let kw_ok = ms.kruskal_wallis.p < claim.alpha;
-            parts.push(format!("KW p = {:.1e}", ms.kruskal_wallis.p));
+            parts.push(format!("KW p = {}", fmt_p(ms.kruskal_wallis.p)));
             for c in claim_schemes(claim, conditions) {
                 let Some(pair) = ms.posthoc.iter().find(|p| p.a == base && p.b == c.name()) else {
                     continue;
@@ -294,7 +294,7 @@ pub fn unpaired_verdict(
                     && pair.p < claim.alpha
                     && better(claim.metric, -pair.mean_rank_difference);
                 supported |= ok;
-                parts.push(format!("{} p = {:.1e}", c.name(), pair.p));
+                parts.push(format!("{} p = {}", c.name(), fmt_p(pair.p)));
             }
         }
         Unpaired::RankSum => {
@@ -304,13 +304,22 @@ pub fn unpaired_verdict(
                 };
                 let ok = better(claim.metric, r.z) && (!claim.significant || r.p < claim.alpha);
                 supported |= ok;
-                parts.push(format!("{} z = {:.2}, p = {:.1e}", c.name(), r.z, r.p));
+                parts.push(format!("{} z = {:.2}, p = {}", c.name(), r.z, fmt_p(r.p)));
             }
         }
     }
     Verdict {
         supported,
         evidence: parts.join("; "),
+    }
+}
+
+/// A p-value for the report; one that underflowed f64 is `< 1e-300`.
+fn fmt_p(p: f64) -> String {
+    if p < 1e-300 {
+        "< 1e-300".into()
+    } else {
+        format!("{p:.1e}")
     }
 }
 
@@ -364,7 +373,7 @@ pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> Str
                 s.wilson_95[1],
                 fmt_opt(s.median_time_to_goal_s),
                 mc.map_or("-".into(), |m| format!("{} / {}", m.only_a, m.only_b)),
-                mc.map_or("-".into(), |m| format!("{:.1e}", m.p_holm)),
+                mc.map_or("-".into(), |m| fmt_p(m.p_holm)),
             );
         }
     }
@@ -426,7 +435,7 @@ pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> Str
                         (
                             format!("{}/{}/{}", p.wins, p.losses, p.ties),
                             format!("{:.2}", p.z),
-                            format!("{:.1e}", p.p_holm),
+                            fmt_p(p.p_holm),
                         )
                     },
                 );
@@ -451,14 +460,14 @@ pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> Str
         for ms in &g.metrics {
             let _ = writeln!(
                 r,
-                "| {} | {:.2} | {} | {:.1e} | {:.2} | {} | {:.1e} |",
+                "| {} | {:.2} | {} | {} | {:.2} | {} | {} |",
                 ms.metric.name(),
                 ms.friedman.chi2,
                 ms.friedman.df,
-                ms.friedman.p,
+                fmt_p(ms.friedman.p),
                 ms.kruskal_wallis.h,
                 ms.kruskal_wallis.df,
-                ms.kruskal_wallis.p
+                fmt_p(ms.kruskal_wallis.p)
             );
         }
         let _ = writeln!(r);
@@ -494,4 +503,68 @@ pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog::Group;
+    use crate::engine::TrialInfo;
+    use crate::episode::Outcome;
+    use intent_core::Space;
+
+    fn record(trial: u32, c: Condition, onset_step: u32, correct: u32) -> Record {
+        Record {
+            group: Group::Space(Space::R2),
+            trial,
+            condition: c,
+            info: TrialInfo {
+                inference: "dnf",
+                n_goals: 4,
+                columns: vec![],
+            },
+            outcome: Outcome {
+                steps: 100,
+                max_steps: 120,
+                dt: 0.1,
+                reached: true,
+                onset_step: Some(onset_step),
+                assisted_steps: 50,
+                correct_steps: correct,
+                mode_switches: 1,
+                path: vec![],
+            },
+        }
+    }
+
+    #[test]
+    fn claims_follow_the_paired_test_and_its_direction() {
+        // 30 trials: ENT starts assisting earlier than GRD on every trial
+        // (onset (20 + i)/100 against (50 + 2i)/100) and is less accurate on
+        // every trial. All 30 differences have one sign and distinct sizes,
+        // so W+ = 0 for onset,
+        // z = (0 - 232.5 + 0.5) / sqrt(30 31 61 / 24) = -4.772, p = 1.8e-6.
+        let ent = Condition::Scheme(SelectionScheme::Entropy);
+        let conds = [Condition::BASELINE, ent];
+        let mut records = Vec::new();
+        for i in 0..30 {
+            records.push(record(i, Condition::BASELINE, 50 + 2 * i, 80));
+            records.push(record(i, ent, 20 + i, 60 - i));
+        }
+        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds);
+        let g = &stats[0];
+        let onset = g.metric(Metric::Onset).unwrap().paired_of(ent).unwrap();
+        assert_eq!((onset.wins, onset.losses, onset.ties), (30, 0, 0));
+        assert!((onset.z + 4.772).abs() < 1e-3, "{onset:?}");
+        assert_eq!(onset.w.to_bits(), 0.0f64.to_bits());
+        let [onset_claim, assist_claim, accuracy_claim] = POINT_LAYOUT.claims else {
+            panic!("three claims")
+        };
+        assert!(paired_verdict(onset_claim, g, &conds).supported);
+        assert!(!paired_verdict(accuracy_claim, g, &conds).supported);
+        // Equal assistance on every trial: no difference, not supported.
+        assert!(!paired_verdict(assist_claim, g, &conds).supported);
+        assert_eq!(g.chance_accuracy, 0.25);
+        assert_eq!(fmt_p(0.0), "< 1e-300");
+    }
 }

@@ -370,12 +370,12 @@ pub fn signed_rank(a: &[f64], b: &[f64]) -> SignedRank {
     }
     let abs: Vec<f64> = d.iter().map(|x| x.abs()).collect();
     let (r, tie_sum) = ranks(&abs);
-    let w: f64 = r
+    // A fold from +0: an empty f64 sum is -0, which would print as "-0".
+    let w = r
         .iter()
         .zip(&d)
         .filter(|(_, x)| **x > 0.0)
-        .map(|(r, _)| r)
-        .sum();
+        .fold(0.0, |s, (r, _)| s + r);
     let nf = n as f64;
     let mu = nf * (nf + 1.0) / 4.0;
     let var = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - tie_sum / 48.0;
