@@ -250,9 +250,10 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         [v[0].to_f64(), v[1].to_f64(), v[2].to_f64()]
     };
     let mut x = ep.start;
-    let d0 = widen(&to_goal(&x)?);
+    // The difference to the goal after a step is the next step's input.
+    let mut d = widen(&to_goal(&x)?);
     let start_distance = (0..space.n_translational())
-        .map(|k| d0[k] * d0[k])
+        .map(|k| d[k] * d[k])
         .sum::<f64>()
         .sqrt();
     let mut out = Outcome {
@@ -270,7 +271,6 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         out.path.push(position(&x));
     }
     for t in 0..ep.max_steps {
-        let d = widen(&to_goal(&x)?);
         let mode = ep.modes.get(c.mode()).unwrap_or(ep.modes.modes()[0]);
         let u: Command<R> = user.command(mode, &d).map(R::lit);
         let tick = c.tick(&u, &x).map_err(|e| anyhow!("tick {t}: {e}"))?;
@@ -292,10 +292,8 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         if record {
             out.path.push(position(&x));
         }
-        if ep
-            .stop
-            .reached(&widen(&to_goal(&x)?), start_distance, space)
-        {
+        d = widen(&to_goal(&x)?);
+        if ep.stop.reached(&d, start_distance, space) {
             out.reached = true;
             break;
         }
