@@ -165,6 +165,17 @@ fn bad_input_gets_one_clear_line_and_writes_nothing() {
     )
     .unwrap();
     fails_with(&["study", "--config", cfg.to_str().unwrap()], "world.stop");
+    std::fs::write(&cfg, "[user]\nkind = \"vertex\"\nspeed = -1.0\n").unwrap();
+    fails_with(&["arm", "--config", cfg.to_str().unwrap()], "user.speed");
+    std::fs::write(
+        &cfg,
+        "[stop]\nkind = \"norms\"\ntranslation = \"far\"\nrotation = 0.1\n",
+    )
+    .unwrap();
+    fails_with(
+        &["arm", "--config", cfg.to_str().unwrap()],
+        "expected f64 in `stop`",
+    );
     std::fs::write(&cfg, "[world.mode_sets]\nr3 = [[[1, 2]]]\n").unwrap();
     fails_with(
         &["study", "--config", cfg.to_str().unwrap()],
