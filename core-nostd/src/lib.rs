@@ -23,7 +23,9 @@
 //!    with the user's command by the [`AlphaRamp`] ([`blend`]);
 //! 5. every few ticks, forward-projects the distribution under each mode's
 //!    extreme commands and picks the most disambiguating mode by entropy, KL
-//!    divergence, a heuristic, or the greedy baseline ([`selection`]); on an
+//!    divergence, a heuristic, or the greedy baseline, or adaptively: the
+//!    information metric while the goal is uncertain, the greedy mode once it
+//!    is clear ([`selection`]); on an
 //!    MCU the work can be spread over several ticks
 //!    ([`ControllerConfig::selection_budget`]) without changing the choice.
 //!
@@ -43,6 +45,7 @@
 //! | §4 HEU | `D = w Gamma Omega Lambda + (1-w) Upsilon` | [`selection::heuristic_metric`] |
 //! | §4 GRD | maximum potential | [`select_mode`] |
 //! | §4 ties | relative tolerance | [`selection::choose`] |
+//! | §11 | ADA: information while uncertain, GRD once confident | [`SelectionScheme::Adaptive`] |
 //! | §5 | potential field, `alpha`, `u_f` | [`Autonomy::command`], [`AlphaRamp::alpha`], [`blend::blend`] |
 //! | §7 | DH FK, Jacobian, DLS IK | [`arm::Arm::forward`], [`arm::Arm::jacobian`], [`arm::Arm::joint_rates`] |
 //! | §8 | golden-trace frames | [`trace`] |
@@ -130,7 +133,8 @@ pub use mode::{ControlMode, ModeError, ModeSet};
 pub use pose::{GoalSet, Kinematics, PointRobot, Pose, PoseError, Space};
 pub use real::Real;
 pub use selection::{
-    ModeChoice, Projection, SelectionError, SelectionParams, SelectionScheme, select_mode,
+    InformationMetric, ModeChoice, Projection, SelectionError, SelectionParams, SelectionScheme,
+    select_mode,
 };
 
 /// The most goals the core holds (the studies use up to 6).

@@ -8,6 +8,7 @@
 //! | [`SelectionScheme::Kl`] | mean over `Vert(U^m)` of `KL(p(t_b; u_h) \|\| p(t_a))` | argmax |
 //! | [`SelectionScheme::Heuristic`] | `sum_{k in m} D_k`, `D_k = D_k+ + D_k-` (ref. \[8\]) | argmax |
 //! | [`SelectionScheme::Greedy`] | `sum_{k in m} \|x_g*,k - x_r,k\|` (optionally normalised) | argmax |
+//! | [`SelectionScheme::Adaptive`] | an information metric's `D_m` while `max p < c / n_g`, else GRD's | the metric's, or GRD's when confident or when every `D_m` ties |
 //!
 //! Ties: two scores are equal when they differ by at most
 //! `tie_tolerance * max(|a|, |b|)`. The current mode is kept when it is among
@@ -30,7 +31,8 @@ pub enum SelectionError {
     BadSpeed,
     /// Horizons need `1 <= horizon_steps <= heuristic_long_steps <= 1000`.
     BadHorizon,
-    /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`.
+    /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`, and
+    /// `adaptive_confidence` must not be negative.
     OutOfRange,
 }
 
@@ -40,7 +42,9 @@ impl fmt::Display for SelectionError {
             Self::NonFinite => "a mode-selection parameter is NaN or infinite",
             Self::BadSpeed => "the projection speed v_lim must be positive",
             Self::BadHorizon => "horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000",
-            Self::OutOfRange => "heuristic_weight and tie_tolerance must lie in [0, 1]",
+            Self::OutOfRange => {
+                "heuristic_weight and tie_tolerance must lie in [0, 1], adaptive_confidence >= 0"
+            }
         })
     }
 }
@@ -60,19 +64,66 @@ pub enum SelectionScheme {
     Kl,
     /// HEU, the heuristic of the authors' earlier work.
     Heuristic,
+    /// ADA, the adaptive scheme of the paper's §VII (SPEC §11): while the
+    /// goal distribution is uncertain, the mode an information metric
+    /// ([`SelectionParams::adaptive_metric`]) chooses; once it is confident
+    /// (`max p >= adaptive_confidence / n_g`), or when every mode scores the
+    /// same, GRD's mode, which makes progress toward the predicted goal.
+    Adaptive,
+}
+
+/// The information metric the adaptive scheme disambiguates with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum InformationMetric {
+    /// ENT (argmin of the mean projected entropy).
+    Entropy,
+    /// KL (argmax of the mean information gain).
+    Kl,
+    /// HEU (argmax of the heuristic).
+    Heuristic,
+}
+
+impl InformationMetric {
+    /// The scheme that scores modes by this metric alone.
+    pub const fn scheme(self) -> SelectionScheme {
+        match self {
+            Self::Entropy => SelectionScheme::Entropy,
+            Self::Kl => SelectionScheme::Kl,
+            Self::Heuristic => SelectionScheme::Heuristic,
+        }
+    }
 }
 
 impl SelectionScheme {
-    /// The four schemes of the point-robot study, in the paper's order.
-    pub const STUDY: [SelectionScheme; 4] = [
+    /// The four schemes of the paper's studies, in the paper's order.
+    pub const PAPER: [SelectionScheme; 4] = [
         SelectionScheme::Greedy,
         SelectionScheme::Entropy,
         SelectionScheme::Kl,
         SelectionScheme::Heuristic,
     ];
 
+    /// The paper's four and the adaptive scheme: what the studies run.
+    pub const STUDY: [SelectionScheme; 5] = [
+        SelectionScheme::Greedy,
+        SelectionScheme::Entropy,
+        SelectionScheme::Kl,
+        SelectionScheme::Heuristic,
+        SelectionScheme::Adaptive,
+    ];
+
+    /// Every scheme.
+    pub const ALL: [SelectionScheme; 6] = [
+        SelectionScheme::Greedy,
+        SelectionScheme::Entropy,
+        SelectionScheme::EntropyArgmax,
+        SelectionScheme::Kl,
+        SelectionScheme::Heuristic,
+        SelectionScheme::Adaptive,
+    ];
+
     /// The paper's abbreviation: GRD, ENT, KL, HEU (ENT-MAX for the argmax
-    /// variant).
+    /// variant), and ADA for the adaptive scheme.
     pub const fn abbreviation(self) -> &'static str {
         match self {
             Self::Greedy => "GRD",
@@ -80,6 +131,7 @@ impl SelectionScheme {
             Self::EntropyArgmax => "ENT-MAX",
             Self::Kl => "KL",
             Self::Heuristic => "HEU",
+            Self::Adaptive => "ADA",
         }
     }
 }
@@ -109,6 +161,12 @@ pub struct SelectionParams<R: Real> {
     /// GRD: divide each dimension's pull by the trial's starting distance
     /// along it (the authors' code) instead of using it raw (the paper).
     pub greedy_normalised: bool,
+    /// ADA: the information metric it disambiguates with.
+    pub adaptive_metric: InformationMetric,
+    /// ADA: confident, and so greedy, once `max p >= adaptive_confidence /
+    /// n_g` (times `n_g` like the alpha ramp's thresholds; 1.2 is the
+    /// paper's `rho1`, where assistance can begin).
+    pub adaptive_confidence: R,
 }
 
 impl<R: Real> SelectionParams<R> {
@@ -122,12 +180,19 @@ impl<R: Real> SelectionParams<R> {
             heuristic_weight: R::lit(0.5),
             tie_tolerance: R::lit(1e-3),
             greedy_normalised: false,
+            adaptive_metric: InformationMetric::Kl,
+            adaptive_confidence: R::lit(1.2),
         }
     }
 
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), SelectionError> {
-        for x in [self.v_lim, self.heuristic_weight, self.tie_tolerance] {
+        for x in [
+            self.v_lim,
+            self.heuristic_weight,
+            self.tie_tolerance,
+            self.adaptive_confidence,
+        ] {
             if !x.r_is_finite() {
                 return Err(SelectionError::NonFinite);
             }
@@ -143,6 +208,9 @@ impl<R: Real> SelectionParams<R> {
         }
         let unit = |x: R| x >= R::zero() && x <= R::one();
         if !(unit(self.heuristic_weight) && unit(self.tie_tolerance)) {
+            return Err(SelectionError::OutOfRange);
+        }
+        if self.adaptive_confidence < R::zero() {
             return Err(SelectionError::OutOfRange);
         }
         Ok(())
@@ -385,6 +453,10 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
     ) -> u32 {
         match scheme {
             SelectionScheme::Greedy => 0,
+            // At most the metric's projections (none once confident).
+            SelectionScheme::Adaptive => {
+                Self::total_steps(params.adaptive_metric.scheme(), params, modes)
+            }
             SelectionScheme::Heuristic => {
                 2 * modes.n_dims() as u32 * u32::from(params.heuristic_long_steps)
             }
@@ -404,9 +476,10 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
     ) -> Option<ModeChoice<R>> {
         let params = ctx.params;
         let n_modes = ctx.modes.len();
+        let scheme = self.effective_scheme(params, ctx.goals.len());
         loop {
-            let maximise = match self.scheme {
-                SelectionScheme::Greedy => {
+            let maximise = match scheme {
+                SelectionScheme::Greedy | SelectionScheme::Adaptive => {
                     let proj = Projection {
                         kinematics: ctx.kinematics,
                         goals: ctx.goals,
@@ -420,7 +493,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 }
                 SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
                     match ctx.modes.get(self.outer) {
-                        None => Some(self.scheme != SelectionScheme::Entropy),
+                        None => Some(scheme != SelectionScheme::Entropy),
                         Some(m) if self.inner >= m.vertex_count() => {
                             if let Some(score) = self.scores.get_mut(self.outer) {
                                 *score = self.total / R::lit(m.vertex_count() as f64);
@@ -439,7 +512,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             }
                             budget -= 1;
                             if self.advance(ctx, &u, params.horizon_steps, params.horizon_steps) {
-                                self.total += if self.scheme == SelectionScheme::Kl {
+                                self.total += if scheme == SelectionScheme::Kl {
                                     self.p.kl_bits(&self.p0)
                                 } else {
                                     self.p.entropy_bits()
@@ -489,17 +562,51 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 }
             };
             if let Some(maximise) = maximise {
-                let mode = choose(
-                    self.scores.get(..n_modes).unwrap_or(&[]),
-                    self.current,
-                    maximise,
-                    params.tie_tolerance,
-                );
+                let scores = self.scores.get(..n_modes).unwrap_or(&[]);
+                if self.scheme == SelectionScheme::Adaptive
+                    && scheme != SelectionScheme::Greedy
+                    && all_tie(scores, params.tie_tolerance)
+                {
+                    // No mode is more informative than another: make progress.
+                    let proj = Projection {
+                        kinematics: ctx.kinematics,
+                        goals: ctx.goals,
+                        inference: ctx.inference,
+                        dt: ctx.dt,
+                        p: &self.p0,
+                        state: &self.x0,
+                    };
+                    greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
+                    let scores = self.scores.get(..n_modes).unwrap_or(&[]);
+                    let mode = choose(scores, self.current, true, params.tie_tolerance);
+                    return Some(ModeChoice {
+                        mode,
+                        scores: self.scores,
+                    });
+                }
+                let mode = choose(scores, self.current, maximise, params.tie_tolerance);
                 return Some(ModeChoice {
                     mode,
                     scores: self.scores,
                 });
             }
+        }
+    }
+
+    /// The scheme whose scores this job computes: ADA's metric while `p0` is
+    /// uncertain, GRD once it is confident (or once every score tied).
+    fn effective_scheme(&self, params: &SelectionParams<R>, n_goals: usize) -> SelectionScheme {
+        match self.scheme {
+            SelectionScheme::Adaptive => {
+                let (_, p_star) = self.p0.argmax();
+                let n = R::lit(n_goals.max(1) as f64);
+                if p_star * n >= params.adaptive_confidence {
+                    SelectionScheme::Greedy
+                } else {
+                    params.adaptive_metric.scheme()
+                }
+            }
+            s => s,
         }
     }
 
@@ -594,6 +701,17 @@ pub fn heuristic_metric<R: Real>(p1: &GoalDistribution<R>, p2: &GoalDistribution
         }
     }
     w * gamma * omega * lambda + (R::one() - w) * upsilon
+}
+
+/// Whether every (non-NaN) score ties with the best, so that no mode is
+/// better than another; true for no scores.
+pub fn all_tie<R: Real>(scores: &[R], tol: R) -> bool {
+    let mut it = scores.iter().copied().filter(|s| !s.r_is_nan());
+    let Some(first) = it.next() else {
+        return true;
+    };
+    let (lo, hi) = it.fold((first, first), |(lo, hi), s| (lo.r_min(s), hi.r_max(s)));
+    ties(lo, hi, tol)
 }
 
 /// Whether `a` and `b` are equal within relative tolerance `tol`.
@@ -746,6 +864,152 @@ mod tests {
         );
         assert_eq!(c.mode, 0);
         assert!((c.scores[0] - 0.5_f64).abs() < 1e-15);
+    }
+
+    fn pick_from(scheme: SelectionScheme, p: &[f64]) -> ModeChoice<f64> {
+        let (goals, state) = scene();
+        let p = GoalDistribution::from_probabilities(p).unwrap();
+        let inference = Inference::paper_dnf();
+        let proj = Projection {
+            kinematics: &PointRobot { space: Space::R2 },
+            goals: &goals,
+            inference: &inference,
+            dt: 0.1,
+            p: &p,
+            state: &state,
+        };
+        select_mode(
+            &proj,
+            scheme,
+            &SelectionParams::paper(),
+            &ModeSet::singles(2).unwrap(),
+            0,
+            &[[1.0; MAX_DIMS]; MAX_GOALS],
+        )
+    }
+
+    #[test]
+    fn adaptive_disambiguates_while_uncertain() {
+        // Uniform p: max p n_g = 1 < 1.2, so ADA scores by KL and takes its
+        // mode, the separating y axis, where GRD takes x (0.5 > 0.3).
+        let ada = pick_from(SelectionScheme::Adaptive, &[0.5, 0.5]);
+        let kl = pick_from(SelectionScheme::Kl, &[0.5, 0.5]);
+        assert_eq!((ada.mode, kl.mode), (1, 1));
+        assert_eq!(ada.scores[..2], kl.scores[..2]);
+        assert_eq!(pick_from(SelectionScheme::Greedy, &[0.5, 0.5]).mode, 0);
+    }
+
+    #[test]
+    fn adaptive_makes_progress_once_confident() {
+        // max p n_g = 0.9 x 2 = 1.8 >= 1.2, and exactly 0.6 x 2 = 1.2 (the
+        // threshold is inclusive): ADA takes GRD's mode toward g* = goal 0,
+        // x (pull 0.5 against 0.3), with GRD's scores.
+        for p in [[0.9, 0.1], [0.6, 0.4]] {
+            let ada = pick_from(SelectionScheme::Adaptive, &p);
+            assert_eq!(ada.mode, 0, "{p:?}");
+            assert!((ada.scores[0] - 0.5).abs() < 1e-15 && (ada.scores[1] - 0.3).abs() < 1e-15);
+        }
+        // Just below: 0.59 x 2 = 1.18 < 1.2, still disambiguating.
+        assert_eq!(pick_from(SelectionScheme::Adaptive, &[0.59, 0.41]).mode, 1);
+    }
+
+    #[test]
+    fn adaptive_takes_greedys_mode_when_every_mode_ties() {
+        // One goal: p = (1) is "uncertain" for ADA (1 x 1 < 1.2), but every
+        // KL score is 0, so no mode is more informative. KL's tie rule keeps
+        // the current mode [3]; ADA takes GRD's [1,2] (pull 0.5 against 0.2).
+        let goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, -0.4, 0.2))]).unwrap();
+        let state = Pose::R3(nalgebra::Vector3::zeros());
+        let p = GoalDistribution::uniform(1).unwrap();
+        let inf = Inference::paper_dnf();
+        let proj = Projection {
+            kinematics: &PointRobot { space: Space::R3 },
+            goals: &goals,
+            inference: &inf,
+            dt: 0.1,
+            p: &p,
+            state: &state,
+        };
+        let modes = ModeSet::new(
+            3,
+            &[
+                ControlMode::from_dims(&[0, 1]).unwrap(),
+                ControlMode::single(2).unwrap(),
+            ],
+        )
+        .unwrap();
+        let go = |scheme| {
+            select_mode(
+                &proj,
+                scheme,
+                &SelectionParams::paper(),
+                &modes,
+                1,
+                &[[1.0; MAX_DIMS]; MAX_GOALS],
+            )
+        };
+        let kl = go(SelectionScheme::Kl);
+        assert_eq!(kl.mode, 1);
+        assert_eq!(kl.scores[..2], [0.0, 0.0]);
+        let ada = go(SelectionScheme::Adaptive);
+        assert_eq!(ada.mode, 0);
+        assert!((ada.scores[0] - 0.5_f64).abs() < 1e-15 && (ada.scores[1] - 0.2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn every_scheme_chooses_the_same_in_slices() {
+        // A job run 7 projection steps at a time does the arithmetic of the
+        // one-shot selection, so its choice and scores are identical, for
+        // every scheme and for ADA on both sides of its threshold.
+        let (goals, state) = scene();
+        let inference = Inference::paper_dnf();
+        let params = SelectionParams::paper();
+        let modes = ModeSet::singles(2).unwrap();
+        let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
+        for probs in [[0.5, 0.5], [0.7, 0.3]] {
+            let p = GoalDistribution::from_probabilities(&probs).unwrap();
+            let kinematics = PointRobot { space: Space::R2 };
+            let proj = Projection {
+                kinematics: &kinematics,
+                goals: &goals,
+                inference: &inference,
+                dt: 0.1,
+                p: &p,
+                state: &state,
+            };
+            let ctx = SelectionContext {
+                kinematics: &kinematics,
+                goals: &goals,
+                inference: &inference,
+                dt: 0.1,
+                params: &params,
+                modes: &modes,
+                greedy_scale: &scale,
+            };
+            for scheme in SelectionScheme::ALL {
+                let one = select_mode(&proj, scheme, &params, &modes, 0, &scale);
+                let mut job = SelectionJob::new(scheme, p, state, 0);
+                let mut slices = 0;
+                let sliced = loop {
+                    slices += 1;
+                    if let Some(c) = job.run(&ctx, 7) {
+                        break c;
+                    }
+                };
+                assert_eq!(one, sliced, "{scheme} {probs:?}");
+                let steps = SelectionJob::<f64, Pose<f64>>::total_steps(scheme, &params, &modes);
+                assert!(slices <= steps / 7 + 1, "{scheme}: {slices} slices");
+            }
+        }
+    }
+
+    #[test]
+    fn all_tie_hand_worked() {
+        assert!(all_tie(&[1.0, 1.0005, 0.9995], 1e-3));
+        assert!(!all_tie(&[1.0, 1.002], 1e-3));
+        assert!(all_tie::<f64>(&[], 1e-3));
+        assert!(all_tie(&[0.0, 0.0], 0.0));
+        assert!(all_tie(&[2.0, f64::NAN], 0.0));
     }
 
     #[test]

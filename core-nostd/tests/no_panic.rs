@@ -128,7 +128,7 @@ proptest! {
         inf in inference(),
         scheme in prop::sample::select(vec![
             SelectionScheme::Greedy, SelectionScheme::Entropy, SelectionScheme::EntropyArgmax,
-            SelectionScheme::Kl, SelectionScheme::Heuristic]),
+            SelectionScheme::Kl, SelectionScheme::Heuristic, SelectionScheme::Adaptive]),
         goal_poses in prop::collection::vec(pose(Space::R2), 1..=8),
         start_seed in pose(Space::R2),
         inputs in prop::collection::vec((command(any_f64()), any::<bool>()), 1..12),

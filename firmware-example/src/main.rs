@@ -108,6 +108,7 @@ mod target {
                 SelectionScheme::Entropy,
                 SelectionScheme::Kl,
                 SelectionScheme::Heuristic,
+                SelectionScheme::Adaptive,
             ] {
                 let mut worst = [0u64; 2];
                 for (slot, budget) in worst.iter_mut().zip([0, SLICE]) {

@@ -42,6 +42,7 @@ impl Condition {
                     SelectionScheme::EntropyArgmax => (230, 140, 20),
                     SelectionScheme::Kl => (30, 60, 200),
                     SelectionScheme::Heuristic => (20, 140, 40),
+                    SelectionScheme::Adaptive => (140, 50, 170),
                 },
             ),
             Condition::Unassisted => ("USER", (130, 130, 130)),

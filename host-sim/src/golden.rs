@@ -24,14 +24,8 @@ fn narrow<A: Serialize, B: DeserializeOwned>(x: &A) -> Result<B> {
     serde_json::from_value(serde_json::to_value(x)?).context("changing precision")
 }
 
-/// Every scheme a firmware may run: the study's four and the authors' ENT.
-const SCHEMES: [SelectionScheme; 5] = [
-    SelectionScheme::Greedy,
-    SelectionScheme::Entropy,
-    SelectionScheme::EntropyArgmax,
-    SelectionScheme::Kl,
-    SelectionScheme::Heuristic,
-];
+/// Every scheme a firmware may run.
+const SCHEMES: [SelectionScheme; 6] = SelectionScheme::ALL;
 
 struct Writer {
     out: Vec<u8>,

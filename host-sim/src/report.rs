@@ -215,13 +215,68 @@ fn better(metric: Metric, z: f64) -> bool {
     }
 }
 
+/// The schemes a claim is about: the named one, or the paper's
+/// disambiguation schemes (not GRD, not ADA, which the paper did not test).
 fn claim_schemes(claim: &Claim, conditions: &[Condition]) -> Vec<Condition> {
     conditions
         .iter()
         .copied()
         .filter(|c| c.assisted() && *c != Condition::BASELINE)
-        .filter(|c| claim.scheme.is_none_or(|s| c.scheme() == s))
+        .filter(|c| match claim.scheme {
+            Some(s) => c.scheme() == s,
+            None => c.scheme() != SelectionScheme::Adaptive,
+        })
         .collect()
+}
+
+/// ADA's verdict in one group (SPEC §11): at least as good as GRD on
+/// success and time to goal (not significantly worse), and better on
+/// onset, total assistance and accuracy (paired, p_Holm < 0.05).
+pub fn adaptive_verdict(g: &GroupStats) -> Option<(bool, Vec<String>)> {
+    let ada = Condition::Scheme(SelectionScheme::Adaptive);
+    let (_, s_ada) = g.success.iter().find(|(c, _)| *c == ada)?;
+    let (_, s_grd) = g.success.iter().find(|(c, _)| *c == Condition::BASELINE)?;
+    let mc = g.mcnemar.iter().find(|m| m.a == ada.name())?;
+    let mut parts = Vec::new();
+    let success_ok = s_ada.rate >= s_grd.rate || mc.p_holm >= ALPHA;
+    parts.push(format!(
+        "success {:.3} vs {:.3} (McNemar p_Holm {}): {}",
+        s_ada.rate,
+        s_grd.rate,
+        fmt_p(mc.p_holm),
+        if success_ok {
+            "at least as good"
+        } else {
+            "worse"
+        }
+    ));
+    let mut ok = success_ok;
+    for (m, need_better) in [
+        (Metric::TimeToGoal, false),
+        (Metric::Onset, true),
+        (Metric::TotalAssistance, true),
+        (Metric::Accuracy, true),
+    ] {
+        let p = g.metric(m)?.paired_of(ada)?;
+        let is_better = better(m, p.z) && p.p_holm < ALPHA;
+        let is_worse = better(m, -p.z) && p.p_holm < ALPHA;
+        let this_ok = if need_better { is_better } else { !is_worse };
+        ok &= this_ok;
+        let word = if is_better {
+            "better"
+        } else if is_worse {
+            "worse"
+        } else {
+            "no different"
+        };
+        parts.push(format!(
+            "{} {word} (z = {:.2}, p_Holm {})",
+            m.name(),
+            p.z,
+            fmt_p(p.p_holm)
+        ));
+    }
+    Some((ok, parts))
 }
 
 /// A verdict and its evidence.
@@ -415,6 +470,35 @@ pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> Str
         }
     }
     let _ = writeln!(r);
+
+    let verdicts: Vec<_> = stats
+        .iter()
+        .filter_map(|g| adaptive_verdict(g).map(|v| (g, v)))
+        .collect();
+    if !verdicts.is_empty() {
+        let _ = writeln!(
+            r,
+            "## The adaptive scheme (ADA) against GRD
+"
+        );
+        let _ = writeln!(
+            r,
+            "ADA holds in a {} when it is at least as good as GRD on success (not significantly lower, McNemar) and time to goal (not significantly later, signed-rank), and better on onset, total assistance and accuracy (signed-rank, p_Holm < {ALPHA}).\n",
+            layout.group_column
+        );
+        let _ = writeln!(r, "| {} | ADA holds | evidence |", layout.group_column);
+        let _ = writeln!(r, "|---|---|---|");
+        for (g, (ok, parts)) in &verdicts {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} |",
+                g.group.title(),
+                yes(*ok),
+                parts.join("; ")
+            );
+        }
+        let _ = writeln!(r);
+    }
 
     let _ = writeln!(
         r,

@@ -51,8 +51,8 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
         lines.next().unwrap(),
         "space,trial,scheme,inference,n_goals,mode_set,intended_goal,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
     );
-    // 4 spaces x 12 trials x 4 schemes.
-    assert_eq!(lines.count(), 4 * 12 * 4);
+    // 4 spaces x 12 trials x 5 schemes (GRD, ENT, KL, HEU, ADA).
+    assert_eq!(lines.count(), 4 * 12 * 5);
     for f in [
         "summary.json",
         "report.md",
@@ -67,10 +67,10 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
     let acc = &summary["spaces"]["r2"]["accuracy"];
-    // 4 schemes: 6 Tukey-Kramer pairs; 3 signed-rank tests against GRD.
-    assert_eq!(acc["posthoc"].as_array().unwrap().len(), 6);
+    // 5 schemes: 10 Tukey-Kramer pairs; 4 signed-rank tests against GRD.
+    assert_eq!(acc["posthoc"].as_array().unwrap().len(), 10);
     let paired = acc["paired"].as_array().unwrap();
-    assert_eq!(paired.len(), 3);
+    assert_eq!(paired.len(), 4);
     for p in paired {
         assert_eq!(p["b"], "GRD");
         let n = p["wins"].as_u64().unwrap()
@@ -79,11 +79,11 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
         assert_eq!(n, 12, "{p}");
         assert!(p["p_holm"].as_f64().unwrap() >= p["p"].as_f64().unwrap());
     }
-    assert_eq!(acc["friedman"]["df"], 3);
+    assert_eq!(acc["friedman"]["df"], 4);
     assert_eq!(summary["spaces"]["r2"]["success"]["GRD"]["n"], 12);
     assert_eq!(
         summary["spaces"]["r2"]["mcnemar"].as_array().unwrap().len(),
-        3
+        4
     );
     assert_eq!(summary["seed"], 7);
     let _ = std::fs::remove_dir_all(a);
@@ -97,8 +97,8 @@ fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
         lines.next().unwrap(),
         "task,trial,scheme,inference,n_goals,sparsity,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
     );
-    // 2 tasks x 12 trials x (4 schemes + the no-assistance control).
-    assert_eq!(lines.count(), 2 * 12 * 5);
+    // 2 tasks x 12 trials x (5 schemes + the no-assistance control).
+    assert_eq!(lines.count(), 2 * 12 * 6);
     assert!(csv.lines().skip(1).any(|l| l.contains(",USER,")));
     let s: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("arm_summary.json")).unwrap()).unwrap();
@@ -111,7 +111,7 @@ fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
     let paired = s["tasks"]["same_orientation"]["onset"]["paired"]
         .as_array()
         .unwrap();
-    assert_eq!(paired.len(), 3);
+    assert_eq!(paired.len(), 4);
     for f in [
         "arm_report.md",
         "fig6_onset.svg",
@@ -225,7 +225,7 @@ fn default_config_prints_and_reads_back() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 2 * 4);
+    assert_eq!(csv.lines().count(), 1 + 2 * 5);
     let _ = std::fs::remove_dir_all(out);
     let _ = std::fs::remove_file(cfg);
 }
