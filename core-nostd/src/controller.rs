@@ -3,7 +3,7 @@
 
 use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
 use crate::inference::{Evidence, InferenceError};
-use crate::pose::{Kinematics, PoseError};
+use crate::pose::{Kinematics, PoseError, dimension_weights, unweigh, weigh};
 use crate::selection::{
     SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
 };
@@ -43,6 +43,12 @@ pub struct ControllerConfig<R: Real> {
     /// The interface's per-dimension limit: each component of the user's
     /// command is clamped to `[-v_lim, v_lim]` (the set `U^m`).
     pub user_limit: R,
+    /// The characteristic length (m per rad) by which rotational dimensions
+    /// are weighted wherever they mix with translational ones: the
+    /// directedness cosine, distances to goals, the autonomy's norms and
+    /// GRD's pull ([`dimension_weights`](crate::pose::dimension_weights)).
+    /// 1 is the paper's unweighted mixing (and changes no bit).
+    pub rotation_length: R,
 }
 
 impl<R: Real> ControllerConfig<R> {
@@ -63,6 +69,7 @@ impl<R: Real> ControllerConfig<R> {
             },
             ramp: AlphaRamp::paper(),
             user_limit: R::lit(0.2),
+            rotation_length: R::one(),
         }
     }
 
@@ -73,6 +80,9 @@ impl<R: Real> ControllerConfig<R> {
         }
         if !self.user_limit.r_is_finite() || self.user_limit <= R::zero() {
             return Err(ConfigError::BadUserLimit);
+        }
+        if !self.rotation_length.r_is_finite() || self.rotation_length <= R::zero() {
+            return Err(ConfigError::BadRotationLength);
         }
         self.inference.validate().map_err(ConfigError::Inference)?;
         self.selection.validate().map_err(ConfigError::Selection)?;
@@ -88,6 +98,8 @@ pub enum ConfigError {
     BadTimeStep,
     /// `user_limit` is not a positive finite number.
     BadUserLimit,
+    /// `rotation_length` is not a positive finite number.
+    BadRotationLength,
     /// Inference parameters.
     Inference(InferenceError),
     /// Mode-selection parameters.
@@ -110,6 +122,9 @@ impl fmt::Display for ConfigError {
         match self {
             Self::BadTimeStep => f.write_str("dt must be a positive finite number"),
             Self::BadUserLimit => f.write_str("user_limit must be a positive finite number"),
+            Self::BadRotationLength => {
+                f.write_str("rotation_length must be a positive finite number (m per rad)")
+            }
             Self::Inference(e) => write!(f, "inference: {e}"),
             Self::Selection(e) => write!(f, "mode selection: {e}"),
             Self::Blend(e) => write!(f, "shared control: {e}"),
@@ -191,6 +206,7 @@ pub struct Controller<R: Real, K: Kinematics<R>> {
     p: GoalDistribution<R>,
     ticks: u32,
     greedy_scale: [[R; MAX_DIMS]; MAX_GOALS],
+    weights: Command<R>,
     job: Option<SelectionJob<R, K::State>>,
 }
 
@@ -249,6 +265,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             p,
             ticks: 0,
             greedy_scale,
+            weights: dimension_weights(space, config.rotation_length),
             job: None,
         })
     }
@@ -278,8 +295,12 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             .goals
             .deltas_from(&pose, &mut deltas)
             .map_err(TickError::State)?;
+        // Evidence and autonomy in the weighted (unit-consistent) space.
+        for d in deltas.iter_mut().take(n) {
+            *d = weigh(d, &self.weights);
+        }
         let deltas = deltas.get(..n).unwrap_or(&[]);
-        let ev = Evidence::gather(&u, deltas, n_dims);
+        let ev = Evidence::gather(&weigh(&u, &self.weights), deltas, n_dims);
         self.p = self
             .config
             .inference
@@ -287,7 +308,10 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
 
         let (goal, p_star) = self.p.argmax();
         let alpha = self.config.ramp.alpha(p_star, n);
-        let u_r = self.config.autonomy.command(goal, deltas, n_dims);
+        let u_r = unweigh(
+            &self.config.autonomy.command(goal, deltas, n_dims),
+            &self.weights,
+        );
         let command = blend(alpha, &u_r, &u);
 
         self.ticks = self.ticks.wrapping_add(1);
@@ -328,6 +352,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             params: &self.config.selection,
             modes: &self.modes,
             greedy_scale: &self.greedy_scale,
+            weights: &self.weights,
         };
         let budget = match self.config.selection_budget {
             0 => u32::MAX,

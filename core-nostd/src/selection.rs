@@ -15,7 +15,7 @@
 //! the best (in particular when all modes are equal); otherwise the lowest
 //! index among the best wins.
 
-use crate::pose::{DeltaCache, Kinematics};
+use crate::pose::{DeltaCache, Kinematics, weigh};
 use crate::{
     Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
 };
@@ -232,6 +232,9 @@ pub struct Projection<'a, R: Real, K: Kinematics<R>> {
     pub p: &'a GoalDistribution<R>,
     /// `x_r(t_a)`.
     pub state: &'a K::State,
+    /// Per-dimension weights of the evidence
+    /// ([`dimension_weights`](crate::pose::dimension_weights)).
+    pub weights: &'a Command<R>,
 }
 
 impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
@@ -259,6 +262,7 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
                 self.goals,
                 self.inference,
                 self.dt,
+                self.weights,
                 &mut p,
                 &mut x,
                 u_h,
@@ -279,15 +283,17 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
 }
 
 /// One period of forward projection (Algorithm 1, lines 6-8): update the
-/// intent at the current state, then the kinematics (`cache` keeps SE(3)
-/// log maps while the orientation does not change). False (and nothing
-/// changed) when the goals and the kinematics disagree on the space.
+/// intent at the current state from the weighted command and differences,
+/// then the kinematics (`cache` keeps SE(3) log maps while the orientation
+/// does not change). False (and nothing changed) when the goals and the
+/// kinematics disagree on the space.
 #[allow(clippy::too_many_arguments)]
 fn projection_step<R: Real, K: Kinematics<R>>(
     kinematics: &K,
     goals: &GoalSet<R>,
     inference: &Inference<R>,
     dt: R,
+    weights: &Command<R>,
     p: &mut GoalDistribution<R>,
     x: &mut K::State,
     u: &Command<R>,
@@ -298,8 +304,12 @@ fn projection_step<R: Real, K: Kinematics<R>>(
     let Ok(n) = goals.deltas_from_cached(&pose, cache, &mut deltas) else {
         return false;
     };
+    for d in deltas.iter_mut().take(n) {
+        *d = weigh(d, weights);
+    }
     let n_dims = kinematics.space().n_dims();
-    *p = inference.update(p, u, deltas.get(..n).unwrap_or(&[]), n_dims, dt);
+    let uw = weigh(u, weights);
+    *p = inference.update(p, &uw, deltas.get(..n).unwrap_or(&[]), n_dims, dt);
     *x = kinematics.step(x, u, dt);
     true
 }
@@ -327,7 +337,7 @@ pub struct ModeChoice<R: Real> {
 /// let p = GoalDistribution::uniform(2).unwrap();
 /// let inference = Inference::paper_dnf();
 /// let proj = Projection { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
-///     inference: &inference, dt: 0.1, p: &p, state: &state };
+///     inference: &inference, dt: 0.1, p: &p, state: &state, weights: &Command::repeat(1.0) };
 /// let modes = ModeSet::singles(2).unwrap();
 /// let kl = select_mode(&proj, SelectionScheme::Kl, &SelectionParams::paper(), &modes, 0, &[[1.0; 6]; 8]);
 /// assert_eq!(kl.mode, 1);
@@ -349,6 +359,7 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
         params,
         modes,
         greedy_scale,
+        weights: proj.weights,
     };
     loop {
         if let Some(choice) = job.run(&ctx, u32::MAX) {
@@ -375,6 +386,8 @@ pub struct SelectionContext<'a, R: Real, K: Kinematics<R>> {
     pub modes: &'a ModeSet,
     /// GRD's per-goal, per-dimension divisors.
     pub greedy_scale: &'a [[R; MAX_DIMS]; MAX_GOALS],
+    /// Per-dimension weights of the evidence and of GRD's pull.
+    pub weights: &'a Command<R>,
 }
 
 /// A mode selection that can be run in slices: each call to
@@ -392,7 +405,8 @@ pub struct SelectionContext<'a, R: Real, K: Kinematics<R>> {
 /// let p = GoalDistribution::uniform(2).unwrap();
 /// let (inference, params, modes) = (Inference::paper_dnf(), SelectionParams::paper(), ModeSet::singles(2).unwrap());
 /// let ctx = SelectionContext { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
-///     inference: &inference, dt: 0.1, params: &params, modes: &modes, greedy_scale: &[[1.0; 6]; 8] };
+///     inference: &inference, dt: 0.1, params: &params, modes: &modes, greedy_scale: &[[1.0; 6]; 8],
+///     weights: &Command::repeat(1.0) };
 /// let mut job = SelectionJob::new(SelectionScheme::Kl, p, state, 0);
 /// let mut slices = 1;
 /// let choice = loop {
@@ -487,6 +501,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                         dt: ctx.dt,
                         p: &self.p0,
                         state: &self.x0,
+                        weights: ctx.weights,
                     };
                     greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
                     Some(true)
@@ -575,6 +590,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                         dt: ctx.dt,
                         p: &self.p0,
                         state: &self.x0,
+                        weights: ctx.weights,
                     };
                     greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
                     let scores = self.scores.get(..n_modes).unwrap_or(&[]);
@@ -631,6 +647,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             ctx.goals,
             ctx.inference,
             ctx.dt,
+            ctx.weights,
             &mut self.p,
             &mut self.x,
             u,
@@ -674,7 +691,7 @@ fn greedy_scores<R: Real, K: Kinematics<R>>(
         let mut s = R::zero();
         for k in m.dims() {
             let div = scale.get(k).copied().unwrap_or(R::one());
-            s += delta[k].r_abs() / div;
+            s += delta[k].r_abs() * proj.weights[k] / div;
         }
         *score = s;
     }
@@ -777,6 +794,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
+            weights: &Command::repeat(1.0),
         };
         select_mode(
             &proj,
@@ -845,6 +863,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
+            weights: &Command::repeat(1.0),
         };
         let modes = ModeSet::new(
             3,
@@ -877,6 +896,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
+            weights: &Command::repeat(1.0),
         };
         select_mode(
             &proj,
@@ -929,6 +949,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
+            weights: &Command::repeat(1.0),
         };
         let modes = ModeSet::new(
             3,
@@ -976,6 +997,7 @@ mod tests {
                 dt: 0.1,
                 p: &p,
                 state: &state,
+                weights: &Command::repeat(1.0),
             };
             let ctx = SelectionContext {
                 kinematics: &kinematics,
@@ -985,6 +1007,7 @@ mod tests {
                 params: &params,
                 modes: &modes,
                 greedy_scale: &scale,
+                weights: &Command::repeat(1.0),
             };
             for scheme in SelectionScheme::ALL {
                 let one = select_mode(&proj, scheme, &params, &modes, 0, &scale);
@@ -1001,6 +1024,62 @@ mod tests {
                 assert!(slices <= steps / 7 + 1, "{scheme}: {slices} slices");
             }
         }
+    }
+
+    #[test]
+    fn rotation_weights_make_greedy_and_evidence_unit_consistent() {
+        // SE(2), one goal 0.3 m ahead along x and 1 rad away in heading. Raw,
+        // GRD's pull is 1.0 "m" along the heading against 0.3 along x; with
+        // a characteristic length of 0.1 m/rad the heading pulls 0.1 m.
+        let goals = GoalSet::new(&[Pose::Se2 {
+            position: Vector2::new(0.3, 0.0),
+            heading: 1.0,
+        }])
+        .unwrap();
+        let state = Pose::Se2 {
+            position: Vector2::new(0.0, 0.0),
+            heading: 0.0,
+        };
+        let p = GoalDistribution::uniform(1).unwrap();
+        let inf = Inference::paper_dnf();
+        let modes = ModeSet::singles(3).unwrap();
+        let pick = |l: f64| {
+            let w = crate::pose::dimension_weights(Space::Se2, l);
+            let proj = Projection {
+                kinematics: &PointRobot { space: Space::Se2 },
+                goals: &goals,
+                inference: &inf,
+                dt: 0.1,
+                p: &p,
+                state: &state,
+                weights: &w,
+            };
+            select_mode(
+                &proj,
+                SelectionScheme::Greedy,
+                &SelectionParams::paper(),
+                &modes,
+                1,
+                &[[1.0; MAX_DIMS]; MAX_GOALS],
+            )
+        };
+        let raw = pick(1.0);
+        assert_eq!(raw.mode, 2);
+        assert_eq!(raw.scores[..3], [0.3, 0.0, 1.0]);
+        let weighted = pick(0.1);
+        assert_eq!(weighted.mode, 0);
+        assert!((weighted.scores[2] - 0.1).abs() < 1e-15);
+        // The directedness of a pure x command toward that goal:
+        // raw cos = 0.3 / sqrt(0.09 + 1) = 0.2873; weighted, the goal is
+        // (0.3, 0, 0.1) and cos = 0.3 / sqrt(0.09 + 0.01) = 0.9487.
+        let mut u = Command::zeros();
+        u[0] = 0.2;
+        let d = state.delta_to(&goals.poses()[0]).unwrap();
+        let w = crate::pose::dimension_weights(Space::Se2, 0.1);
+        let raw = crate::inference::Evidence::gather(&u, &[d], 3);
+        let weighted = crate::inference::Evidence::gather(&weigh(&u, &w), &[weigh(&d, &w)], 3);
+        assert!((raw.cos[0].unwrap() - 0.3 / 1.09f64.sqrt()).abs() < 1e-15);
+        assert!((weighted.cos[0].unwrap() - 0.3 / 0.1f64.sqrt()).abs() < 1e-15);
     }
 
     #[test]

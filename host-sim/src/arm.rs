@@ -60,6 +60,9 @@ pub struct ArmConfig {
     /// The interface's limit: command in {-1, 0, +1} times this (m/s for
     /// the three linear dimensions, rad/s for the three angular ones).
     pub speed: f64,
+    /// Weight of the rotational dimensions (m per rad) where they mix with
+    /// the translational ones (directedness, distances, autonomy, GRD).
+    pub rotation_length: f64,
     /// The simulated user (the paper's always-commanding vertex user at the
     /// interface's speed by default); idle steps come from the sparsity.
     pub user: UserModel,
@@ -102,6 +105,8 @@ impl Default for ArmConfig {
             steps: 400,
             select_every: 50,
             speed: 0.15,
+            // A hand's length: see the README's sensitivity table.
+            rotation_length: 0.2,
             user: UserModel::paper(0.15),
             sparsity_min: 0.2,
             sparsity_max: 0.8,
@@ -122,7 +127,9 @@ impl Default for ArmConfig {
             },
             selection,
             autonomy: Autonomy {
-                repeller_mu: Some(100.0),
+                // Weak repellers: with rotations weighted, goals are
+                // 0.1-0.3 apart and mu = 100 would outweigh the attractor.
+                repeller_mu: Some(1000.0),
                 speed_cap: 0.15,
             },
             ramp: AlphaRamp::paper(),
@@ -197,6 +204,7 @@ impl ArmConfig {
             autonomy: self.autonomy,
             ramp: ramp_for(self.ramp, condition),
             user_limit: self.speed,
+            rotation_length: self.rotation_length,
         }
     }
 }
@@ -336,6 +344,9 @@ impl ArmStudy {
     }
 }
 
+/// Trials per task of each sensitivity variant (at most).
+pub const SENSITIVITY_TRIALS: u32 = 200;
+
 impl Study for ArmStudy {
     type Config = ArmConfig;
 
@@ -376,6 +387,19 @@ impl Study for ArmStudy {
     fn run(&self, t: &ArmTrial, condition: Condition, record: bool) -> Result<Outcome> {
         let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
         run_episode(&self.episode(t, condition)?, &mut user, record, |_| {})
+    }
+
+    fn sensitivity(&self) -> Vec<(String, Self)> {
+        // The rotational weight, every condition.
+        [0.1, 0.2, 1.0]
+            .into_iter()
+            .map(|l| {
+                let mut config = self.config.clone();
+                config.trials = config.trials.min(SENSITIVITY_TRIALS);
+                config.rotation_length = l;
+                (format!("rotation_length = {l}"), ArmStudy::mico(config))
+            })
+            .collect()
     }
 
     fn protocol(&self) -> String {

@@ -122,6 +122,9 @@ pub struct ControllerSection {
     pub select_every: u16,
     /// The interface's per-dimension limit.
     pub user_limit: f64,
+    /// Weight of rotational dimensions (m per rad) where they mix with
+    /// translational ones; 1 is the paper's unweighted mixing.
+    pub rotation_length: f64,
     /// Projection and tie parameters.
     pub selection: SelectionParams<f64>,
     /// The autonomy.
@@ -228,6 +231,7 @@ impl StudyConfig {
                 dt: 0.1,
                 select_every: 4,
                 user_limit: 0.2,
+                rotation_length: 1.0,
                 selection: SelectionParams::paper(),
                 autonomy: Autonomy {
                     repeller_mu: None,
@@ -336,6 +340,7 @@ impl StudyConfig {
             autonomy: c.autonomy,
             ramp: ramp_for(c.ramp, condition),
             user_limit: c.user_limit,
+            rotation_length: c.rotation_length,
         }
     }
 

@@ -140,6 +140,11 @@ pub trait Study: Sync {
     fn run(&self, trial: &Self::Trial, condition: Condition, record: bool) -> Result<Outcome>;
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
+    /// The report's sensitivity grid: this study with one parameter changed
+    /// per variant (and fewer trials), each with a label.
+    fn sensitivity(&self) -> Vec<(String, Self)>
+    where
+        Self: Sized;
     /// The full configuration, for `summary.json`.
     fn config_json(&self) -> serde_json::Value {
         serde_json::to_value(self.config()).unwrap_or_default()

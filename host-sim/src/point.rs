@@ -8,7 +8,7 @@ use crate::episode::{Episode, Outcome, run_episode};
 use crate::report::{self, Layout};
 use crate::user::SimulatedUser;
 use intent_core::rotation::{exp_so3, mul3};
-use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, Space};
+use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
 use nalgebra::{Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -142,6 +142,9 @@ impl PointStudy {
     }
 }
 
+/// Trials per space of each sensitivity variant (at most).
+pub const SENSITIVITY_TRIALS: u32 = 500;
+
 impl Study for PointStudy {
     type Config = StudyConfig;
 
@@ -188,6 +191,21 @@ impl Study for PointStudy {
         run_episode(&self.episode(t, condition), &mut user, record, |_| {})
     }
 
+    fn sensitivity(&self) -> Vec<(String, Self)> {
+        // ADA's confidence threshold (times n_g), GRD beside it.
+        [1.1, 1.2, 1.4]
+            .into_iter()
+            .map(|t| {
+                let mut config = self.config.clone();
+                config.trials = config.trials.min(SENSITIVITY_TRIALS);
+                config.schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
+                config.no_assistance_control = false;
+                config.controller.selection.adaptive_confidence = t;
+                (format!("adaptive_confidence = {t}"), PointStudy { config })
+            })
+            .collect()
+    }
+
     fn protocol(&self) -> String {
         let c = &self.config;
         format!(
@@ -209,7 +227,6 @@ mod tests {
     use super::*;
     use crate::config::{Preset, StudyConfig};
     use crate::episode::ONSET_NEVER;
-    use intent_core::SelectionScheme;
 
     #[test]
     fn seeds_depend_on_every_input() {

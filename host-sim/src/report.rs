@@ -151,12 +151,26 @@ pub const ARM_LAYOUT: Layout = Layout {
     ],
 };
 
-/// Every output of a study run: records, summary, report, figures; and
-/// the statistics they were made from.
+/// One variant of the sensitivity grid, analysed.
+#[derive(Debug, Clone)]
+pub struct Sensitivity {
+    /// What changed.
+    pub label: String,
+    /// Trials per group.
+    pub trials: u32,
+    /// Its conditions.
+    pub conditions: Vec<Condition>,
+    /// Its statistics.
+    pub stats: Vec<GroupStats>,
+}
+
+/// Every output of a study run: records, summary, report (with the
+/// sensitivity table), figures; and the statistics they were made from.
 pub fn outputs<S: Study>(
     study: &S,
     records: &[Record],
     seconds: f64,
+    sensitivity: &[Sensitivity],
 ) -> Result<(Vec<Artifact>, Vec<GroupStats>)> {
     let layout = study.layout();
     let conditions = study.conditions();
@@ -175,7 +189,7 @@ pub fn outputs<S: Study>(
         },
         Artifact {
             name: layout.report_file.into(),
-            bytes: report_md(study, &stats, seconds).into_bytes(),
+            bytes: report_md(study, &stats, seconds, sensitivity).into_bytes(),
         },
     ];
     for (name, bytes) in plot::study_figures(layout, &conditions, &sorted, &stats)? {
@@ -388,7 +402,12 @@ fn fmt_opt(x: Option<f64>) -> String {
 
 /// The Markdown report: what a researcher needs first (success, time to
 /// goal, chance level), then the claims, then every metric in detail.
-pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> String {
+pub fn report_md<S: Study>(
+    study: &S,
+    stats: &[GroupStats],
+    seconds: f64,
+    sensitivity: &[Sensitivity],
+) -> String {
     let layout = study.layout();
     let conditions = study.conditions();
     let mut r = String::new();
@@ -496,6 +515,59 @@ pub fn report_md<S: Study>(study: &S, stats: &[GroupStats], seconds: f64) -> Str
                 yes(*ok),
                 parts.join("; ")
             );
+        }
+        let _ = writeln!(r);
+    }
+
+    if !sensitivity.is_empty() {
+        let _ = writeln!(r, "## Sensitivity\n");
+        let _ = writeln!(
+            r,
+            "The same study with one parameter changed, on fewer trials (same seed, so the first trials are the main run's). Success rate, mean accuracy and median onset per condition; paired z of each scheme against GRD on accuracy.\n"
+        );
+        let _ = writeln!(
+            r,
+            "| variant | trials | {} | success | mean accuracy | median onset | accuracy z vs GRD |",
+            layout.group_column
+        );
+        let _ = writeln!(r, "|---|---:|---|---|---|---|---|");
+        for v in sensitivity {
+            for g in &v.stats {
+                let per = |f: &dyn Fn(Condition) -> Option<String>| -> String {
+                    v.conditions
+                        .iter()
+                        .filter_map(|&c| f(c).map(|x| format!("{} {x}", c.name())))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                let success = per(&|c| {
+                    g.success
+                        .iter()
+                        .find(|(x, _)| *x == c)
+                        .map(|(_, s)| format!("{:.2}", s.rate))
+                });
+                let metric = |m: Metric, mean: bool| {
+                    per(&|c| {
+                        g.metric(m)
+                            .and_then(|ms| ms.summary_of(c))
+                            .map(|s| format!("{:.2}", if mean { s.mean } else { s.median }))
+                    })
+                };
+                let z = per(&|c| {
+                    g.metric(Metric::Accuracy)
+                        .and_then(|ms| ms.paired_of(c))
+                        .map(|p| format!("{:+.1}", p.z))
+                });
+                let _ = writeln!(
+                    r,
+                    "| {} | {} | {} | {success} | {} | {} | {z} |",
+                    v.label,
+                    v.trials,
+                    g.group.title(),
+                    metric(Metric::Accuracy, true),
+                    metric(Metric::Onset, false)
+                );
+            }
         }
         let _ = writeln!(r);
     }

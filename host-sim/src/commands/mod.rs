@@ -30,9 +30,10 @@ pub mod golden;
 pub mod study;
 pub mod trial;
 
+use crate::analysis::analyse;
 use crate::engine::{Study, run_study};
 use crate::output::{check_writable, write_all};
-use crate::report::{console_summary, outputs};
+use crate::report::{Sensitivity, console_summary, outputs};
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use std::path::PathBuf;
@@ -79,7 +80,17 @@ pub fn run_and_write<S: Study>(
     let t0 = Instant::now();
     let records = pool.install(|| run_study(study, quiet))?;
     let seconds = t0.elapsed().as_secs_f64();
-    let (artifacts, stats) = outputs(study, &records, seconds)?;
+    let mut sensitivity = Vec::new();
+    for (label, variant) in study.sensitivity() {
+        let recs = pool.install(|| run_study(&variant, true))?;
+        sensitivity.push(Sensitivity {
+            label,
+            trials: variant.trials(),
+            conditions: variant.conditions(),
+            stats: analyse(&recs, &variant.groups(), &variant.conditions()),
+        });
+    }
+    let (artifacts, stats) = outputs(study, &records, seconds, &sensitivity)?;
     let written = write_all(out, &artifacts)?;
     let conditions = study.conditions();
     say_raw!("{}", console_summary(&stats, &conditions));
