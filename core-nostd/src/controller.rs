@@ -4,6 +4,7 @@
 use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
 use crate::inference::{Evidence, InferenceError};
 use crate::pose::{Kinematics, PoseError, dimension_weights, unweigh, weigh};
+use crate::sampling::SplitMix64;
 use crate::selection::{
     SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
 };
@@ -49,6 +50,11 @@ pub struct ControllerConfig<R: Real> {
     /// GRD's pull ([`dimension_weights`](crate::pose::dimension_weights)).
     /// 1 is the paper's unweighted mixing (and changes no bit).
     pub rotation_length: R,
+    /// Seed of the sampled-user projection
+    /// ([`ProjectionCommands::SampledUser`](crate::ProjectionCommands)):
+    /// the selection started on tick `t` draws from stream `t` of it, so a
+    /// run is reproducible whatever the slicing. Unused otherwise.
+    pub sampling_seed: u64,
 }
 
 impl<R: Real> ControllerConfig<R> {
@@ -70,6 +76,7 @@ impl<R: Real> ControllerConfig<R> {
             ramp: AlphaRamp::paper(),
             user_limit: R::lit(0.2),
             rotation_length: R::one(),
+            sampling_seed: 0,
         }
     }
 
@@ -206,7 +213,8 @@ pub struct Controller<R: Real, K: Kinematics<R>> {
     p: GoalDistribution<R>,
     ticks: u32,
     greedy_scale: [[R; MAX_DIMS]; MAX_GOALS],
-    weights: Command<R>,
+    /// `None` when `rotation_length` is 1 (nothing to weigh).
+    weights: Option<Command<R>>,
     job: Option<SelectionJob<R, K::State>>,
 }
 
@@ -265,7 +273,8 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             p,
             ticks: 0,
             greedy_scale,
-            weights: dimension_weights(space, config.rotation_length),
+            weights: (config.rotation_length != R::one())
+                .then(|| dimension_weights(space, config.rotation_length)),
             job: None,
         })
     }
@@ -296,11 +305,17 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             .deltas_from(&pose, &mut deltas)
             .map_err(TickError::State)?;
         // Evidence and autonomy in the weighted (unit-consistent) space.
-        for d in deltas.iter_mut().take(n) {
-            *d = weigh(d, &self.weights);
-        }
+        let uw = match &self.weights {
+            Some(w) => {
+                for d in deltas.iter_mut().take(n) {
+                    *d = weigh(d, w);
+                }
+                weigh(&u, w)
+            }
+            None => u,
+        };
         let deltas = deltas.get(..n).unwrap_or(&[]);
-        let ev = Evidence::gather(&weigh(&u, &self.weights), deltas, n_dims);
+        let ev = Evidence::gather(&uw, deltas, n_dims);
         self.p = self
             .config
             .inference
@@ -308,10 +323,11 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
 
         let (goal, p_star) = self.p.argmax();
         let alpha = self.config.ramp.alpha(p_star, n);
-        let u_r = unweigh(
-            &self.config.autonomy.command(goal, deltas, n_dims),
-            &self.weights,
-        );
+        let u_r = self.config.autonomy.command(goal, deltas, n_dims);
+        let u_r = match &self.weights {
+            Some(w) => unweigh(&u_r, w),
+            None => u_r,
+        };
         let command = blend(alpha, &u_r, &u);
 
         self.ticks = self.ticks.wrapping_add(1);
@@ -322,6 +338,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
                 self.p,
                 *state,
                 usize::from(self.mode),
+                SplitMix64::stream(self.config.sampling_seed, u64::from(self.ticks)),
             ));
         }
         let mut mode_changed = false;
@@ -352,7 +369,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             params: &self.config.selection,
             modes: &self.modes,
             greedy_scale: &self.greedy_scale,
-            weights: &self.weights,
+            weights: self.weights.as_ref(),
         };
         let budget = match self.config.selection_budget {
             0 => u32::MAX,

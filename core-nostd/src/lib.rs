@@ -122,6 +122,7 @@ pub mod mode;
 pub mod pose;
 pub mod real;
 pub mod rotation;
+pub mod sampling;
 pub mod selection;
 pub mod trace;
 
@@ -132,9 +133,10 @@ pub use inference::{BayesParams, DnfParams, Inference, InferenceError, Likelihoo
 pub use mode::{ControlMode, ModeError, ModeSet};
 pub use pose::{GoalSet, Kinematics, PointRobot, Pose, PoseError, Space};
 pub use real::Real;
+pub use sampling::ProjectionCommands;
 pub use selection::{
     InformationMetric, ModeChoice, Projection, SelectionError, SelectionParams, SelectionScheme,
-    select_mode,
+    select_mode, select_mode_seeded,
 };
 
 /// The most goals the core holds (the studies use up to 6).

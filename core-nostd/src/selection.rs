@@ -16,6 +16,7 @@
 //! index among the best wins.
 
 use crate::pose::{DeltaCache, Kinematics, weigh};
+use crate::sampling::{ProjectionCommands, SplitMix64, sample_command};
 use crate::{
     Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
 };
@@ -34,6 +35,9 @@ pub enum SelectionError {
     /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`, and
     /// `adaptive_confidence` must not be negative.
     OutOfRange,
+    /// The sampled-user projection needs `kappa > 0`, 1..=16 samples per
+    /// goal and 1..=1000 steps.
+    BadSampling,
 }
 
 impl fmt::Display for SelectionError {
@@ -44,6 +48,9 @@ impl fmt::Display for SelectionError {
             Self::BadHorizon => "horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000",
             Self::OutOfRange => {
                 "heuristic_weight and tie_tolerance must lie in [0, 1], adaptive_confidence >= 0"
+            }
+            Self::BadSampling => {
+                "the sampled-user projection needs kappa > 0, 1..=16 samples per goal and 1..=1000 steps"
             }
         })
     }
@@ -161,6 +168,9 @@ pub struct SelectionParams<R: Real> {
     /// GRD: divide each dimension's pull by the trial's starting distance
     /// along it (the authors' code) instead of using it raw (the paper).
     pub greedy_normalised: bool,
+    /// The commands ENT, KL (and ADA's metric when it is one of them)
+    /// project with: the vertices of `U^m` (the paper) or sampled users.
+    pub projection: ProjectionCommands<R>,
     /// ADA: the information metric it disambiguates with.
     pub adaptive_metric: InformationMetric,
     /// ADA: confident, and so greedy, once `max p >= adaptive_confidence /
@@ -180,6 +190,7 @@ impl<R: Real> SelectionParams<R> {
             heuristic_weight: R::lit(0.5),
             tie_tolerance: R::lit(1e-3),
             greedy_normalised: false,
+            projection: ProjectionCommands::Vertices,
             adaptive_metric: InformationMetric::Kl,
             adaptive_confidence: R::lit(1.2),
         }
@@ -213,6 +224,19 @@ impl<R: Real> SelectionParams<R> {
         if self.adaptive_confidence < R::zero() {
             return Err(SelectionError::OutOfRange);
         }
+        if let ProjectionCommands::SampledUser {
+            kappa,
+            samples_per_goal,
+            horizon_steps,
+        } = self.projection
+        {
+            if !kappa.r_is_finite() || kappa <= R::zero() {
+                return Err(SelectionError::BadSampling);
+            }
+            if !(1..=16).contains(&samples_per_goal) || !(1..=1000).contains(&horizon_steps) {
+                return Err(SelectionError::BadSampling);
+            }
+        }
         Ok(())
     }
 }
@@ -233,8 +257,9 @@ pub struct Projection<'a, R: Real, K: Kinematics<R>> {
     /// `x_r(t_a)`.
     pub state: &'a K::State,
     /// Per-dimension weights of the evidence
-    /// ([`dimension_weights`](crate::pose::dimension_weights)).
-    pub weights: &'a Command<R>,
+    /// ([`dimension_weights`](crate::pose::dimension_weights)); `None` for
+    /// the paper's unweighted mixing (and no work).
+    pub weights: Option<&'a Command<R>>,
 }
 
 impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
@@ -293,7 +318,7 @@ fn projection_step<R: Real, K: Kinematics<R>>(
     goals: &GoalSet<R>,
     inference: &Inference<R>,
     dt: R,
-    weights: &Command<R>,
+    weights: Option<&Command<R>>,
     p: &mut GoalDistribution<R>,
     x: &mut K::State,
     u: &Command<R>,
@@ -304,12 +329,17 @@ fn projection_step<R: Real, K: Kinematics<R>>(
     let Ok(n) = goals.deltas_from_cached(&pose, cache, &mut deltas) else {
         return false;
     };
-    for d in deltas.iter_mut().take(n) {
-        *d = weigh(d, weights);
-    }
     let n_dims = kinematics.space().n_dims();
-    let uw = weigh(u, weights);
-    *p = inference.update(p, &uw, deltas.get(..n).unwrap_or(&[]), n_dims, dt);
+    let deltas = deltas.get_mut(..n).unwrap_or(&mut []);
+    match weights {
+        Some(w) => {
+            for d in deltas.iter_mut() {
+                *d = weigh(d, w);
+            }
+            *p = inference.update(p, &weigh(u, w), deltas, n_dims, dt);
+        }
+        None => *p = inference.update(p, u, deltas, n_dims, dt),
+    }
     *x = kinematics.step(x, u, dt);
     true
 }
@@ -337,7 +367,7 @@ pub struct ModeChoice<R: Real> {
 /// let p = GoalDistribution::uniform(2).unwrap();
 /// let inference = Inference::paper_dnf();
 /// let proj = Projection { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
-///     inference: &inference, dt: 0.1, p: &p, state: &state, weights: &Command::repeat(1.0) };
+///     inference: &inference, dt: 0.1, p: &p, state: &state, weights: None };
 /// let modes = ModeSet::singles(2).unwrap();
 /// let kl = select_mode(&proj, SelectionScheme::Kl, &SelectionParams::paper(), &modes, 0, &[[1.0; 6]; 8]);
 /// assert_eq!(kl.mode, 1);
@@ -350,7 +380,21 @@ pub fn select_mode<R: Real, K: Kinematics<R>>(
     current: usize,
     greedy_scale: &[[R; MAX_DIMS]; MAX_GOALS],
 ) -> ModeChoice<R> {
-    let mut job = SelectionJob::new(scheme, *proj.p, *proj.state, current);
+    select_mode_seeded(proj, scheme, params, modes, current, greedy_scale, 0)
+}
+
+/// [`select_mode`] with the seed of the sampled-user projection's generator
+/// (unused with the vertex projection).
+pub fn select_mode_seeded<R: Real, K: Kinematics<R>>(
+    proj: &Projection<'_, R, K>,
+    scheme: SelectionScheme,
+    params: &SelectionParams<R>,
+    modes: &ModeSet,
+    current: usize,
+    greedy_scale: &[[R; MAX_DIMS]; MAX_GOALS],
+    seed: u64,
+) -> ModeChoice<R> {
+    let mut job = SelectionJob::new(scheme, *proj.p, *proj.state, current, seed);
     let ctx = SelectionContext {
         kinematics: proj.kinematics,
         goals: proj.goals,
@@ -386,8 +430,9 @@ pub struct SelectionContext<'a, R: Real, K: Kinematics<R>> {
     pub modes: &'a ModeSet,
     /// GRD's per-goal, per-dimension divisors.
     pub greedy_scale: &'a [[R; MAX_DIMS]; MAX_GOALS],
-    /// Per-dimension weights of the evidence and of GRD's pull.
-    pub weights: &'a Command<R>,
+    /// Per-dimension weights of the evidence and of GRD's pull (`None`:
+    /// unweighted).
+    pub weights: Option<&'a Command<R>>,
 }
 
 /// A mode selection that can be run in slices: each call to
@@ -406,8 +451,8 @@ pub struct SelectionContext<'a, R: Real, K: Kinematics<R>> {
 /// let (inference, params, modes) = (Inference::paper_dnf(), SelectionParams::paper(), ModeSet::singles(2).unwrap());
 /// let ctx = SelectionContext { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
 ///     inference: &inference, dt: 0.1, params: &params, modes: &modes, greedy_scale: &[[1.0; 6]; 8],
-///     weights: &Command::repeat(1.0) };
-/// let mut job = SelectionJob::new(SelectionScheme::Kl, p, state, 0);
+///     weights: None };
+/// let mut job = SelectionJob::new(SelectionScheme::Kl, p, state, 0, 0);
 /// let mut slices = 1;
 /// let choice = loop {
 ///     if let Some(c) = job.run(&ctx, 7) { break c; }
@@ -435,12 +480,22 @@ pub struct SelectionJob<R: Real, S: Copy> {
     scores: [R; MAX_MODES],
     per_dim: [R; MAX_DIMS],
     cache: DeltaCache<R>,
+    /// The sampled-user projection's generator and the command it drew for
+    /// the current rollout.
+    rng: SplitMix64,
+    sampled: Command<R>,
 }
 
 impl<R: Real, S: Copy> SelectionJob<R, S> {
     /// A selection from `p(t_a) = p0` and `x_r(t_a) = x0`, with `current` the
-    /// mode in use.
-    pub fn new(scheme: SelectionScheme, p0: GoalDistribution<R>, x0: S, current: usize) -> Self {
+    /// mode in use; `seed` seeds the sampled-user projection's generator.
+    pub fn new(
+        scheme: SelectionScheme,
+        p0: GoalDistribution<R>,
+        x0: S,
+        current: usize,
+        seed: u64,
+    ) -> Self {
         Self {
             scheme,
             current,
@@ -456,27 +511,35 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             scores: [R::zero(); MAX_MODES],
             per_dim: [R::zero(); MAX_DIMS],
             cache: DeltaCache::default(),
+            rng: SplitMix64::new(seed),
+            sampled: Command::zeros(),
         }
     }
 
-    /// Projection steps a whole selection takes (0 for GRD).
+    /// Projection steps a whole selection takes (0 for GRD) with `n_goals`
+    /// goals.
     pub fn total_steps(
         scheme: SelectionScheme,
         params: &SelectionParams<R>,
         modes: &ModeSet,
+        n_goals: usize,
     ) -> u32 {
         match scheme {
             SelectionScheme::Greedy => 0,
             // At most the metric's projections (none once confident).
             SelectionScheme::Adaptive => {
-                Self::total_steps(params.adaptive_metric.scheme(), params, modes)
+                Self::total_steps(params.adaptive_metric.scheme(), params, modes, n_goals)
             }
             SelectionScheme::Heuristic => {
                 2 * modes.n_dims() as u32 * u32::from(params.heuristic_long_steps)
             }
             _ => {
-                let vertices: u32 = modes.modes().iter().map(|m| m.vertex_count() as u32).sum();
-                vertices * u32::from(params.horizon_steps)
+                let rollouts: u32 = modes
+                    .modes()
+                    .iter()
+                    .map(|&m| rollouts(&params.projection, m, n_goals) as u32)
+                    .sum();
+                rollouts * u32::from(projection_steps(params))
             }
         }
     }
@@ -507,11 +570,13 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                     Some(true)
                 }
                 SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
+                    let n_goals = ctx.goals.len();
                     match ctx.modes.get(self.outer) {
                         None => Some(scheme != SelectionScheme::Entropy),
-                        Some(m) if self.inner >= m.vertex_count() => {
+                        Some(m) if self.inner >= rollouts(&params.projection, m, n_goals) => {
                             if let Some(score) = self.scores.get_mut(self.outer) {
-                                *score = self.total / R::lit(m.vertex_count() as f64);
+                                let n = rollouts(&params.projection, m, n_goals).max(1);
+                                *score = self.total / R::lit(n as f64);
                             }
                             self.total = R::zero();
                             self.outer += 1;
@@ -519,14 +584,13 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             continue;
                         }
                         Some(m) => {
-                            let u = m
-                                .vertex(self.inner, params.v_lim)
-                                .unwrap_or(Command::zeros());
                             if budget == 0 {
                                 return None;
                             }
                             budget -= 1;
-                            if self.advance(ctx, &u, params.horizon_steps, params.horizon_steps) {
+                            let u = self.rollout_command(ctx, m);
+                            let h = projection_steps(params);
+                            if self.advance(ctx, &u, h, h) {
                                 self.total += if scheme == SelectionScheme::Kl {
                                     self.p.kl_bits(&self.p0)
                                 } else {
@@ -609,6 +673,40 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
         }
     }
 
+    /// The command of the current ENT/KL rollout: the `inner`-th vertex, or
+    /// for the sampled-user projection a command drawn (at the rollout's
+    /// first step) toward goal `inner / samples_per_goal`.
+    fn rollout_command<K: Kinematics<R, State = S>>(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        m: crate::ControlMode,
+    ) -> Command<R> {
+        let params = ctx.params;
+        match params.projection {
+            ProjectionCommands::Vertices => m
+                .vertex(self.inner, params.v_lim)
+                .unwrap_or(Command::zeros()),
+            ProjectionCommands::SampledUser {
+                kappa,
+                samples_per_goal,
+                ..
+            } => {
+                if self.step == 0 {
+                    let g = self.inner / usize::from(samples_per_goal.max(1));
+                    let pose = ctx.kinematics.pose(&self.x0);
+                    let to_goal = ctx
+                        .goals
+                        .poses()
+                        .get(g)
+                        .and_then(|goal| pose.delta_to(goal).ok())
+                        .unwrap_or(Command::zeros());
+                    self.sampled = sample_command(&mut self.rng, &to_goal, m, kappa, params.v_lim);
+                }
+                self.sampled
+            }
+        }
+    }
+
     /// The scheme whose scores this job computes: ADA's metric while `p0` is
     /// uncertain, GRD once it is confident (or once every score tied).
     fn effective_scheme(&self, params: &SelectionParams<R>, n_goals: usize) -> SelectionScheme {
@@ -669,6 +767,28 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
     }
 }
 
+/// Rollouts of one mode under ENT/KL: its vertices, or samples for each goal.
+fn rollouts<R: Real>(
+    projection: &ProjectionCommands<R>,
+    m: crate::ControlMode,
+    n_goals: usize,
+) -> usize {
+    match *projection {
+        ProjectionCommands::Vertices => m.vertex_count(),
+        ProjectionCommands::SampledUser {
+            samples_per_goal, ..
+        } => n_goals * usize::from(samples_per_goal),
+    }
+}
+
+/// Periods each ENT/KL rollout holds its command.
+fn projection_steps<R: Real>(params: &SelectionParams<R>) -> u16 {
+    match params.projection {
+        ProjectionCommands::Vertices => params.horizon_steps,
+        ProjectionCommands::SampledUser { horizon_steps, .. } => horizon_steps,
+    }
+}
+
 fn greedy_scores<R: Real, K: Kinematics<R>>(
     proj: &Projection<'_, R, K>,
     modes: &ModeSet,
@@ -691,7 +811,11 @@ fn greedy_scores<R: Real, K: Kinematics<R>>(
         let mut s = R::zero();
         for k in m.dims() {
             let div = scale.get(k).copied().unwrap_or(R::one());
-            s += delta[k].r_abs() * proj.weights[k] / div;
+            let pull = match proj.weights {
+                Some(w) => delta[k].r_abs() * w[k],
+                None => delta[k].r_abs(),
+            };
+            s += pull / div;
         }
         *score = s;
     }
@@ -794,7 +918,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
-            weights: &Command::repeat(1.0),
+            weights: None,
         };
         select_mode(
             &proj,
@@ -863,7 +987,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
-            weights: &Command::repeat(1.0),
+            weights: None,
         };
         let modes = ModeSet::new(
             3,
@@ -896,7 +1020,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
-            weights: &Command::repeat(1.0),
+            weights: None,
         };
         select_mode(
             &proj,
@@ -949,7 +1073,7 @@ mod tests {
             dt: 0.1,
             p: &p,
             state: &state,
-            weights: &Command::repeat(1.0),
+            weights: None,
         };
         let modes = ModeSet::new(
             3,
@@ -977,51 +1101,107 @@ mod tests {
         assert!((ada.scores[0] - 0.5_f64).abs() < 1e-15 && (ada.scores[1] - 0.2).abs() < 1e-15);
     }
 
+    fn sampled() -> SelectionParams<f64> {
+        SelectionParams {
+            projection: ProjectionCommands::SampledUser {
+                kappa: 20.0,
+                samples_per_goal: 5,
+                horizon_steps: 40,
+            },
+            ..SelectionParams::paper()
+        }
+    }
+
+    #[test]
+    fn sampled_users_find_the_separating_axis() {
+        // Toward either goal, a user in mode [1] moves +x (both goals lie at
+        // x = 0.5), so its projections do not separate them; in mode [2] the
+        // users toward goal 0 move +y and toward goal 1 -y. KL picks [2],
+        // whatever the seed; ENT (argmin) too.
+        let (goals, state) = scene();
+        let p = GoalDistribution::uniform(2).unwrap();
+        let inference = Inference::paper_dnf();
+        let proj = Projection {
+            kinematics: &PointRobot { space: Space::R2 },
+            goals: &goals,
+            inference: &inference,
+            dt: 0.1,
+            p: &p,
+            state: &state,
+            weights: None,
+        };
+        for seed in 0..5 {
+            for scheme in [SelectionScheme::Kl, SelectionScheme::Entropy] {
+                let c = select_mode_seeded(
+                    &proj,
+                    scheme,
+                    &sampled(),
+                    &ModeSet::singles(2).unwrap(),
+                    0,
+                    &[[1.0; MAX_DIMS]; MAX_GOALS],
+                    seed,
+                );
+                assert_eq!(c.mode, 1, "{scheme} seed {seed}: {:?}", &c.scores[..2]);
+            }
+        }
+        // 2 modes x 2 goals x 5 samples x 40 steps.
+        let steps = SelectionJob::<f64, Pose<f64>>::total_steps(
+            SelectionScheme::Kl,
+            &sampled(),
+            &ModeSet::singles(2).unwrap(),
+            2,
+        );
+        assert_eq!(steps, 800);
+    }
+
     #[test]
     fn every_scheme_chooses_the_same_in_slices() {
         // A job run 7 projection steps at a time does the arithmetic of the
         // one-shot selection, so its choice and scores are identical, for
-        // every scheme and for ADA on both sides of its threshold.
+        // every scheme and for ADA on both sides of its threshold, with
+        // either projection.
         let (goals, state) = scene();
         let inference = Inference::paper_dnf();
-        let params = SelectionParams::paper();
-        let modes = ModeSet::singles(2).unwrap();
-        let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
-        for probs in [[0.5, 0.5], [0.7, 0.3]] {
-            let p = GoalDistribution::from_probabilities(&probs).unwrap();
-            let kinematics = PointRobot { space: Space::R2 };
-            let proj = Projection {
-                kinematics: &kinematics,
-                goals: &goals,
-                inference: &inference,
-                dt: 0.1,
-                p: &p,
-                state: &state,
-                weights: &Command::repeat(1.0),
-            };
-            let ctx = SelectionContext {
-                kinematics: &kinematics,
-                goals: &goals,
-                inference: &inference,
-                dt: 0.1,
-                params: &params,
-                modes: &modes,
-                greedy_scale: &scale,
-                weights: &Command::repeat(1.0),
-            };
-            for scheme in SelectionScheme::ALL {
-                let one = select_mode(&proj, scheme, &params, &modes, 0, &scale);
-                let mut job = SelectionJob::new(scheme, p, state, 0);
-                let mut slices = 0;
-                let sliced = loop {
-                    slices += 1;
-                    if let Some(c) = job.run(&ctx, 7) {
-                        break c;
-                    }
+        for params in [SelectionParams::paper(), sampled()] {
+            let modes = ModeSet::singles(2).unwrap();
+            let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
+            for probs in [[0.5, 0.5], [0.7, 0.3]] {
+                let p = GoalDistribution::from_probabilities(&probs).unwrap();
+                let kinematics = PointRobot { space: Space::R2 };
+                let proj = Projection {
+                    kinematics: &kinematics,
+                    goals: &goals,
+                    inference: &inference,
+                    dt: 0.1,
+                    p: &p,
+                    state: &state,
+                    weights: None,
                 };
-                assert_eq!(one, sliced, "{scheme} {probs:?}");
-                let steps = SelectionJob::<f64, Pose<f64>>::total_steps(scheme, &params, &modes);
-                assert!(slices <= steps / 7 + 1, "{scheme}: {slices} slices");
+                let ctx = SelectionContext {
+                    kinematics: &kinematics,
+                    goals: &goals,
+                    inference: &inference,
+                    dt: 0.1,
+                    params: &params,
+                    modes: &modes,
+                    greedy_scale: &scale,
+                    weights: None,
+                };
+                for scheme in SelectionScheme::ALL {
+                    let one = select_mode_seeded(&proj, scheme, &params, &modes, 0, &scale, 9);
+                    let mut job = SelectionJob::new(scheme, p, state, 0, 9);
+                    let mut slices = 0;
+                    let sliced = loop {
+                        slices += 1;
+                        if let Some(c) = job.run(&ctx, 7) {
+                            break c;
+                        }
+                    };
+                    assert_eq!(one, sliced, "{scheme} {probs:?}");
+                    let steps =
+                        SelectionJob::<f64, Pose<f64>>::total_steps(scheme, &params, &modes, 2);
+                    assert!(slices <= steps / 7 + 1, "{scheme}: {slices} slices");
+                }
             }
         }
     }
@@ -1052,7 +1232,7 @@ mod tests {
                 dt: 0.1,
                 p: &p,
                 state: &state,
-                weights: &w,
+                weights: Some(&w),
             };
             select_mode(
                 &proj,

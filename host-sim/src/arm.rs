@@ -205,6 +205,7 @@ impl ArmConfig {
             ramp: ramp_for(self.ramp, condition),
             user_limit: self.speed,
             rotation_length: self.rotation_length,
+            sampling_seed: 0,
         }
     }
 }
@@ -228,6 +229,8 @@ pub struct ArmTrial {
     pub initial_mode: usize,
     /// Seed of the user's idle-time draws.
     pub user_seed: u64,
+    /// Seed of the controller's sampled-user projection.
+    pub sampling_seed: u64,
 }
 
 fn jitter(
@@ -306,6 +309,7 @@ impl ArmTrial {
             sparsity,
             initial_mode,
             user_seed: arm_seed(c.seed, task, index, 1),
+            sampling_seed: arm_seed(c.seed, task, index, 2),
         })
     }
 }
@@ -330,9 +334,11 @@ impl ArmStudy {
 
     /// The episode of one trial under one condition.
     pub fn episode(&self, t: &ArmTrial, condition: Condition) -> Result<Episode<f64, Arm<f64, 6>>> {
+        let mut config = self.config.controller(condition);
+        config.sampling_seed = t.sampling_seed;
         Ok(Episode {
             kinematics: self.arm,
-            config: self.config.controller(condition),
+            config,
             goals: t.goals.clone(),
             modes: ModeSet::singles(6).map_err(|e| anyhow!("{e}"))?,
             initial_mode: t.initial_mode,

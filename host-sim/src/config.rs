@@ -7,7 +7,7 @@ pub use crate::user::UserModel;
 use anyhow::{Context, Result, bail};
 use intent_core::{
     AlphaRamp, Autonomy, BayesParams, ControlMode, ControllerConfig, DnfParams, Inference,
-    Likelihood, ModeSet, SelectionParams, SelectionScheme, Space,
+    Likelihood, ModeSet, ProjectionCommands, SelectionParams, SelectionScheme, Space,
 };
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -281,6 +281,20 @@ impl StudyConfig {
                     rho3: 0.7,
                 };
                 c.controller.selection.greedy_normalised = true;
+                // What the authors' scripts call: sampled users (von
+                // Mises-Fisher, kappa 20, 5 per goal, 4 s), and ENT as argmax.
+                c.controller.selection.projection = ProjectionCommands::SampledUser {
+                    kappa: 20.0,
+                    samples_per_goal: 5,
+                    horizon_steps: 40,
+                };
+                c.schemes = vec![
+                    SelectionScheme::Greedy,
+                    SelectionScheme::EntropyArgmax,
+                    SelectionScheme::Kl,
+                    SelectionScheme::Heuristic,
+                    SelectionScheme::Adaptive,
+                ];
                 c
             }
         }
@@ -341,6 +355,7 @@ impl StudyConfig {
             ramp: ramp_for(c.ramp, condition),
             user_limit: c.user_limit,
             rotation_length: c.rotation_length,
+            sampling_seed: 0,
         }
     }
 

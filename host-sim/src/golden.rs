@@ -14,7 +14,7 @@ use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{
     CheckedFrame, TraceEnd, TraceFrame, TraceHeader, TraceRobot, TraceState, TraceTick, crc32,
 };
-use intent_core::{Kinematics, PointRobot, Real, SelectionScheme, Space};
+use intent_core::{Kinematics, PointRobot, ProjectionCommands, Real, SelectionScheme, Space};
 use serde::{Serialize, de::DeserializeOwned};
 
 /// Re-types a value through its serialised form (each number rounded to
@@ -66,7 +66,8 @@ fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + Clon
 }
 
 /// Records, in precision `R`, one run per (space, inference scheme,
-/// selection scheme) of the point-robot study and one run per selection
+/// selection scheme) of the point-robot study, ENT, KL and ADA with the
+/// sampled-user projection in R2 and SE(3), and one run per selection
 /// scheme of each arm task, each of at most `ticks` ticks (a run that
 /// reaches its goal ends sooner), as COBS-framed, CRC-checked postcard
 /// frames. Returns the bytes, runs and ticks.
@@ -94,6 +95,29 @@ pub fn record<R: Real>(ticks: u16, seed: u64) -> Result<(Vec<u8>, u16, u32)> {
                     TraceState::Pose(*x)
                 })?;
             }
+        }
+    }
+    // The sampled-user projection, whose generator must give the same bits
+    // on every target: the schemes that use it, in R2 and SE(3).
+    let mut sampled = points.clone();
+    sampled.config.controller.selection.projection = ProjectionCommands::SampledUser {
+        kappa: 20.0,
+        samples_per_goal: 5,
+        horizon_steps: 40,
+    };
+    for space in [Space::R2, Space::Se3] {
+        let setup = sampled.draw(Group::Space(space), 3)?;
+        for scheme in [
+            SelectionScheme::Entropy,
+            SelectionScheme::Kl,
+            SelectionScheme::Adaptive,
+        ] {
+            let ep64 = sampled.episode(&setup, Condition::Scheme(scheme));
+            let ep = narrow_episode::<R, _, _>(&ep64, PointRobot { space }, narrow(&setup.start)?)?;
+            let mut user = SimulatedUser::new(sampled.config.world.user, None, setup.user_seed);
+            record_run(&mut w, TraceRobot::Point(space), &ep, &mut user, |x| {
+                TraceState::Pose(*x)
+            })?;
         }
     }
     let arms = ArmStudy::mico(ArmConfig {

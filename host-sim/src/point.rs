@@ -34,6 +34,8 @@ pub struct TrialSetup {
     pub initial_mode: usize,
     /// Seed of the simulated user's own noise.
     pub user_seed: u64,
+    /// Seed of the controller's sampled-user projection.
+    pub sampling_seed: u64,
 }
 
 fn random_pose(rng: &mut ChaCha8Rng, space: Space, half: f64) -> Pose<f64> {
@@ -114,6 +116,7 @@ impl TrialSetup {
             inference,
             initial_mode,
             user_seed: trial_seed(config.seed, Group::Space(space), index, 1),
+            sampling_seed: trial_seed(config.seed, Group::Space(space), index, 2),
         })
     }
 }
@@ -128,9 +131,11 @@ pub struct PointStudy {
 impl PointStudy {
     /// The episode of one trial under one condition.
     pub fn episode(&self, setup: &TrialSetup, condition: Condition) -> Episode<f64, PointRobot> {
+        let mut config = self.config.controller_config(setup.inference, condition);
+        config.sampling_seed = setup.sampling_seed;
         Episode {
             kinematics: PointRobot { space: setup.space },
-            config: self.config.controller_config(setup.inference, condition),
+            config,
             goals: setup.goals.clone(),
             modes: setup.modes.clone(),
             initial_mode: setup.initial_mode,

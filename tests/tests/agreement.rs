@@ -12,16 +12,17 @@ fn trace() -> (Vec<u8>, u16, u32) {
 #[test]
 fn host_replay_agrees_bit_for_bit() {
     let (bytes, runs, ticks) = trace();
-    // 4 spaces x 3 inference schemes x 6 selection schemes, plus 2 arm tasks
-    // x 6 selection schemes, 4 ticks each.
-    assert_eq!((runs, ticks), (84, 336));
+    // 4 spaces x 3 inference schemes x 6 selection schemes, 2 spaces x 3
+    // schemes with sampled users, plus 2 arm tasks x 6 selection schemes,
+    // 4 ticks each.
+    assert_eq!((runs, ticks), (90, 360));
     let mut scratch = [0u8; 2048];
     assert_eq!(
         replay::<f32>(&bytes, &mut scratch),
         Verdict::Pass { runs, ticks }
     );
     let (b64, r64, t64) = host_sim::golden::record::<f64>(3, 11).unwrap();
-    assert_eq!((r64, t64), (84, 252));
+    assert_eq!((r64, t64), (90, 270));
     assert_eq!(
         replay::<f64>(&b64, &mut scratch),
         Verdict::Pass {
