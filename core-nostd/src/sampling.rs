@@ -128,7 +128,9 @@ pub fn sample_command<R: Real, G: RngCore>(
         un2 += u[k] * u[k];
     }
     let un = un2.r_sqrt();
-    if !(n > R::zero()) || !(un > R::zero()) || !un.r_is_finite() {
+    // NaN-safe: a NaN direction or norm fails every comparison.
+    let usable = n > R::zero() && un > R::zero() && un.r_is_finite();
+    if !usable {
         return Command::zeros();
     }
     for k in mode.dims() {
