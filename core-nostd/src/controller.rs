@@ -47,7 +47,7 @@ pub struct ControllerConfig<R: Real> {
     /// The characteristic length (m per rad) by which rotational dimensions
     /// are weighted wherever they mix with translational ones: the
     /// directedness cosine, distances to goals, the autonomy's norms and
-    /// GRD's pull ([`dimension_weights`](crate::pose::dimension_weights)).
+    /// GRD's pull ([`dimension_weights`](crate::pose::dimension_weights())).
     /// 1 is the paper's unweighted mixing (and changes no bit).
     pub rotation_length: R,
     /// Seed of the sampled-user projection

@@ -257,7 +257,7 @@ pub struct Projection<'a, R: Real, K: Kinematics<R>> {
     /// `x_r(t_a)`.
     pub state: &'a K::State,
     /// Per-dimension weights of the evidence
-    /// ([`dimension_weights`](crate::pose::dimension_weights)); `None` for
+    /// ([`dimension_weights`](crate::pose::dimension_weights())); `None` for
     /// the paper's unweighted mixing (and no work).
     pub weights: Option<&'a Command<R>>,
 }
