@@ -37,6 +37,9 @@ pub struct Success {
     pub wilson_95: [f64; 2],
     /// Median time to goal over the reached trials (s).
     pub median_time_to_goal_s: Option<f64>,
+    /// Unreached trials that ended in a finished mode (every dimension of
+    /// the mode within one user step of the goal).
+    pub stalled: usize,
 }
 
 /// McNemar's test of success, one condition against GRD.
@@ -211,6 +214,7 @@ fn analyse_group(
                     rate: reached as f64 / rs.len().max(1) as f64,
                     wilson_95: [lo, hi],
                     median_time_to_goal_s: (!times.is_empty()).then(|| summarise(&times).median),
+                    stalled: rs.iter().filter(|r| r.outcome.stalled).count(),
                 },
             )
         })

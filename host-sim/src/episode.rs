@@ -122,6 +122,10 @@ pub struct Outcome {
     pub correct_steps: u32,
     /// Ticks on which the controller changed the mode.
     pub mode_switches: u32,
+    /// Not reached, and every dimension of the mode the user was left in was
+    /// within one user step of the goal: the user could do nothing more
+    /// there (the failure the README's results explain).
+    pub stalled: bool,
     /// Robot positions (x, y, z), start included, when recorded.
     pub path: Vec<[f64; 3]>,
 }
@@ -265,6 +269,7 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         assisted_steps: 0,
         correct_steps: 0,
         mode_switches: 0,
+        stalled: false,
         path: Vec::new(),
     };
     if record {
@@ -297,6 +302,11 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
             out.reached = true;
             break;
         }
+    }
+    if !out.reached {
+        let step = user.step(out.dt) * (1.0 + 1e-9);
+        let mode = ep.modes.get(c.mode()).unwrap_or(ep.modes.modes()[0]);
+        out.stalled = mode.dims().all(|k| d[k].abs() <= step);
     }
     Ok(out)
 }
@@ -345,6 +355,7 @@ mod tests {
             assisted_steps: 20,
             correct_steps: 30,
             mode_switches: 3,
+            stalled: false,
             path: Vec::new(),
         };
         assert_eq!(o.onset(), 0.25);

@@ -341,6 +341,7 @@ mod tests {
         })
         .unwrap();
         assert!(!o.reached);
+        assert!(o.stalled, "x is done, and mode [1] reaches nothing else");
         for (mode, alpha, d) in &ticks[80..] {
             assert_eq!(*mode, 0, "KL stays in mode [1]");
             assert_eq!(*alpha, 0.0);
@@ -349,6 +350,6 @@ mod tests {
         let grd = study
             .run(&setup, Condition::Scheme(SelectionScheme::Greedy), false)
             .unwrap();
-        assert!(grd.reached);
+        assert!(grd.reached && !grd.stalled);
     }
 }

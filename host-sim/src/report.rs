@@ -264,6 +264,15 @@ pub fn adaptive_verdict(g: &GroupStats) -> Option<(bool, Vec<String>)> {
             "worse"
         }
     ));
+    if !success_ok {
+        parts.push(format!(
+            "{} of its {} unreached trials stalled in a finished mode (GRD: {} of {})",
+            s_ada.stalled,
+            s_ada.n - s_ada.reached,
+            s_grd.stalled,
+            s_grd.n - s_grd.reached
+        ));
+    }
     let mut ok = success_ok;
     for (m, need_better) in [
         (Metric::TimeToGoal, false),
@@ -426,20 +435,20 @@ pub fn report_md<S: Study>(
     let _ = writeln!(r, "## Success and time to goal\n");
     let _ = writeln!(
         r,
-        "Success: the stop rule held within the trial. McNemar: exact test of success against GRD on the same trials, Holm-adjusted. Time to goal: median over the reached trials.\n"
+        "Success: the stop rule held within the trial. McNemar: exact test of success against GRD on the same trials, Holm-adjusted. Time to goal: median over the reached trials. Stalled: of the unreached trials, those that ended in a mode every dimension of which was within one user step of the goal (the user could do nothing more there).\n"
     );
     let _ = writeln!(
         r,
-        "| {} | condition | success | 95 % CI (Wilson) | median time to goal (s) | only this / only GRD | McNemar p_Holm |",
+        "| {} | condition | success | 95 % CI (Wilson) | median time to goal (s) | only this / only GRD | McNemar p_Holm | unreached: stalled |",
         layout.group_column
     );
-    let _ = writeln!(r, "|---|---|---:|---|---:|---:|---:|");
+    let _ = writeln!(r, "|---|---|---:|---|---:|---:|---:|---:|");
     for g in stats {
         for (c, s) in &g.success {
             let mc = g.mcnemar.iter().find(|m| m.a == c.name());
             let _ = writeln!(
                 r,
-                "| {} | {} | {:.3} | {:.3}-{:.3} | {} | {} | {} |",
+                "| {} | {} | {:.3} | {:.3}-{:.3} | {} | {} | {} | {} / {} |",
                 g.group.title(),
                 c.name(),
                 s.rate,
@@ -448,6 +457,8 @@ pub fn report_md<S: Study>(
                 fmt_opt(s.median_time_to_goal_s),
                 mc.map_or("-".into(), |m| format!("{} / {}", m.only_a, m.only_b)),
                 mc.map_or("-".into(), |m| fmt_p(m.p_holm)),
+                s.stalled,
+                s.n - s.reached,
             );
         }
     }
@@ -688,6 +699,7 @@ mod tests {
                 assisted_steps: 50,
                 correct_steps: correct,
                 mode_switches: 1,
+                stalled: false,
                 path: vec![],
             },
         }

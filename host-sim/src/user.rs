@@ -128,6 +128,11 @@ impl SimulatedUser {
         }
     }
 
+    /// The largest change one of its commands makes to a dimension in `dt`.
+    pub fn step(&self, dt: f64) -> f64 {
+        self.model.step(dt)
+    }
+
     /// The command in `mode` given the task-space difference to the intended
     /// goal.
     pub fn command(&mut self, mode: ControlMode, to_goal: &Command<f64>) -> Command<f64> {
