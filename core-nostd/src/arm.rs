@@ -15,7 +15,7 @@
 //! may only move inwards; then all rates are scaled by one factor so that no
 //! joint exceeds its speed limit, so the direction of motion is kept.
 
-use crate::pose::{Kinematics, PoseError};
+use crate::pose::{Kinematics, ModelError, PoseError};
 use crate::rotation::cross3;
 use crate::{Command, Pose, Real, Space};
 use core::fmt;
@@ -413,6 +413,14 @@ impl<R: Real, const N: usize> Kinematics<R> for Arm<R, N> {
     fn step(&self, q: &Joints<R, N>, u: &Command<R>, dt: R) -> Joints<R, N> {
         let qd = self.joint_rates(q, u);
         self.clamp(&(q + qd * dt))
+    }
+
+    /// [`Arm::check`].
+    fn check_model(&self) -> Result<(), ModelError> {
+        self.check().map_err(|e| match e {
+            ArmError::NonFinite => ModelError::NonFinite,
+            ArmError::BadLimits => ModelError::BadParameter,
+        })
     }
 
     /// Finite, and within the position limits up to `1e-6` rad.

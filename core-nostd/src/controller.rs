@@ -3,7 +3,7 @@
 
 use crate::blend::{AlphaRamp, Autonomy, BlendError, blend};
 use crate::inference::{Evidence, InferenceError};
-use crate::pose::{Kinematics, PoseError, dimension_weights, unweigh, weigh};
+use crate::pose::{Kinematics, ModelError, PoseError, dimension_weights, unweigh, weigh};
 use crate::sampling::SplitMix64;
 use crate::selection::{
     SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
@@ -117,6 +117,8 @@ pub enum ConfigError {
     Mode(ModeError),
     /// Goals or the initial state.
     Pose(PoseError),
+    /// The kinematics model.
+    Model(ModelError),
     /// The initial distribution.
     Distribution(DistributionError),
     /// The mode set's dimension count, the goals' space and the kinematics'
@@ -137,6 +139,7 @@ impl fmt::Display for ConfigError {
             Self::Blend(e) => write!(f, "shared control: {e}"),
             Self::Mode(e) => write!(f, "mode set: {e}"),
             Self::Pose(e) => write!(f, "goals or state: {e}"),
+            Self::Model(e) => write!(f, "kinematics: {e}"),
             Self::Distribution(e) => write!(f, "goal distribution: {e}"),
             Self::Mismatch => f.write_str(
                 "the mode set, the goals and the kinematics do not describe the same space",
@@ -244,6 +247,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         p: GoalDistribution<R>,
     ) -> Result<Self, ConfigError> {
         config.validate()?;
+        kinematics.check_model().map_err(ConfigError::Model)?;
         let space = kinematics.space();
         if goals.space() != space || modes.n_dims() != space.n_dims() || p.len() != goals.len() {
             return Err(ConfigError::Mismatch);
@@ -330,9 +334,13 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         };
         let command = blend(alpha, &u_r, &u);
 
+        // The tick's own index (the count before it): no subtraction, so no
+        // overflow after 2^32 ticks (the count then wraps to 0 and the
+        // cadence restarts there).
+        let index = self.ticks;
         self.ticks = self.ticks.wrapping_add(1);
         let every = u32::from(self.config.select_every);
-        if every > 0 && (self.ticks - 1).is_multiple_of(every) && self.job.is_none() {
+        if every > 0 && index.is_multiple_of(every) && self.job.is_none() {
             self.job = Some(SelectionJob::new(
                 self.config.scheme,
                 self.p,
@@ -544,6 +552,44 @@ mod tests {
         }
         assert_eq!(last.unwrap().mode, a.mode);
         assert!(last.unwrap().mode_changed);
+    }
+
+    #[test]
+    fn the_tick_counter_wraps_without_overflow() {
+        // 2^32 ticks are 49.7 days at 1 kHz: the count wraps, the tick whose
+        // index is 2^32 - 1 runs (no `ticks - 1` underflow after the wrap),
+        // and the next one has index 0 again.
+        let (mut c, start) = controller();
+        c.ticks = u32::MAX;
+        let u = Command::zeros();
+        assert!(c.tick(&u, &start).is_ok());
+        assert_eq!(c.ticks(), 0);
+        assert!(c.tick(&u, &start).is_ok());
+        assert_eq!(c.ticks(), 1);
+    }
+
+    #[test]
+    fn a_bad_arm_model_is_refused() {
+        // A joint sign of 0.3 (not +-1), and a damping of 0.
+        let goals = GoalSet::new(&[Pose::Se3 {
+            position: nalgebra::Vector3::new(0.3, -0.3, 0.3),
+            rotation: nalgebra::Matrix3::identity(),
+        }])
+        .unwrap();
+        let q = crate::arm::Joints::<f64, 6>::from_iterator(
+            [275.0f64, 167.0, 57.0, 241.0, 83.0, 75.0].map(f64::to_radians),
+        );
+        let cfg = ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl);
+        let modes = ModeSet::singles(6).unwrap();
+        let mut arm = crate::arm::mico::<f64>();
+        assert!(Controller::new(arm, cfg, goals.clone(), modes.clone(), 0, &q).is_ok());
+        arm.links[1].sign = 0.3;
+        let e = Controller::new(arm, cfg, goals.clone(), modes.clone(), 0, &q).unwrap_err();
+        assert_eq!(e, ConfigError::Model(ModelError::BadParameter));
+        let mut arm = crate::arm::mico::<f64>();
+        arm.damping = 0.0;
+        let e = Controller::new(arm, cfg, goals, modes, 0, &q).unwrap_err();
+        assert_eq!(e, ConfigError::Model(ModelError::BadParameter));
     }
 
     #[test]

@@ -13,6 +13,27 @@ use core::fmt;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+/// Why a kinematics model is rejected ([`Kinematics::check_model`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModelError {
+    /// A model parameter is NaN or infinite.
+    NonFinite,
+    /// A model parameter is out of its range (for an arm: a speed limit or
+    /// the damping not positive, a joint sign not +-1, an empty range).
+    BadParameter,
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::NonFinite => "a kinematics parameter is NaN or infinite",
+            Self::BadParameter => "a kinematics parameter is out of range",
+        })
+    }
+}
+
+impl core::error::Error for ModelError {}
+
 /// Why a pose or goal set is rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PoseError {
@@ -467,6 +488,13 @@ pub trait Kinematics<R: Real> {
     fn step(&self, state: &Self::State, u: &Command<R>, dt: R) -> Self::State;
     /// Whether a state is acceptable input (finite, within limits).
     fn validate(&self, state: &Self::State) -> Result<(), PoseError>;
+    /// Whether the model itself is usable ([`Controller::new`] refuses one
+    /// that is not). A point robot always is.
+    ///
+    /// [`Controller::new`]: crate::Controller::new
+    fn check_model(&self) -> Result<(), ModelError> {
+        Ok(())
+    }
 }
 
 /// A point robot in one of the four spaces: the state is the pose itself.

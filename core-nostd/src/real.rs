@@ -183,6 +183,9 @@ pub fn pi<R: Real>() -> R {
 /// Wraps an angle to `(-pi, pi]`.
 ///
 /// Non-finite input is returned unchanged (the caller validates finiteness).
+/// Every finite input lands in `(-pi, pi]`; beyond about `1e15` (f64) the
+/// input carries no digits below `2 pi` and the result, though in range, is
+/// not the true remainder.
 ///
 /// ```
 /// use intent_core::real::wrap_angle;
@@ -207,5 +210,14 @@ pub fn wrap_angle<R: Real>(a: R) -> R {
     if w > p {
         w -= two_pi;
     }
-    w
+    if w > -p && w <= p {
+        return w;
+    }
+    // Far from zero the remainder in R has lost its digits (f32 above about
+    // 1e7): take it in f64, then clamp what rounding leaves outside.
+    let a64 = a.to_f64();
+    let tau = 2.0 * core::f64::consts::PI;
+    let w64 = a64 - tau * libm::floor((a64 + core::f64::consts::PI) / tau);
+    let w = R::lit(w64);
+    if w > -p && w <= p { w } else { p }
 }

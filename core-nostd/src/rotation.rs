@@ -47,8 +47,18 @@ pub fn exp_so3<R: Real>(w: &Vector3<R>) -> Matrix3<R> {
 /// `log(R)` as an axis-angle vector with angle in `[0, pi]`.
 ///
 /// Total: a matrix that is not a rotation gives the log of a nearby rotation
-/// (or zero for non-finite input); never NaN from finite input.
+/// (or zero for non-finite input); never NaN from finite input: where the
+/// arithmetic on a far-from-rotation matrix overflows, the result is zero.
 pub fn log_so3<R: Real>(r: &Matrix3<R>) -> Vector3<R> {
+    let w = log_so3_raw(r);
+    if w.iter().all(|x| x.r_is_finite()) {
+        w
+    } else {
+        Vector3::zeros()
+    }
+}
+
+fn log_so3_raw<R: Real>(r: &Matrix3<R>) -> Vector3<R> {
     let v = Vector3::new(
         r[(2, 1)] - r[(1, 2)],
         r[(0, 2)] - r[(2, 0)],
@@ -63,6 +73,11 @@ pub fn log_so3<R: Real>(r: &Matrix3<R>) -> Vector3<R> {
     if theta < R::lit(1e-4) {
         // theta / (2 sin theta) ~ 1/2 + theta^2 / 12.
         let f = R::lit(0.5) + theta * theta / R::lit(12.0);
+        // For a rotation s f is theta to rounding; far from one (s no longer
+        // 2 sin theta) scale to the angle instead, so |log| stays theta.
+        if s * f > R::lit(2.0) * theta {
+            return v * (theta / s);
+        }
         return v * f;
     }
     if theta < R::lit(3.0) {

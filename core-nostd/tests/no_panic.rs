@@ -224,3 +224,51 @@ proptest! {
         }
     }
 }
+
+// Any finite float, the whole range: proptest's `NORMAL | SUBNORMAL | ZERO`
+// classes with both signs.
+fn full_f64() -> impl Strategy<Value = f64> {
+    use proptest::num::f64 as pf;
+    pf::NORMAL | pf::SUBNORMAL | pf::ZERO | pf::NEGATIVE | pf::POSITIVE
+}
+
+fn full_f32() -> impl Strategy<Value = f32> {
+    use proptest::num::f32 as pf;
+    pf::NORMAL | pf::SUBNORMAL | pf::ZERO | pf::NEGATIVE | pf::POSITIVE
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    #[test]
+    fn wrap_angle_lands_in_range_for_every_finite_input(a in full_f64(), b in full_f32()) {
+        // (-pi, pi] for every finite input, in both precisions (SPEC §3:
+        // SE(2) headings are wrapped angles).
+        prop_assume!(a.is_finite() && b.is_finite());
+        let pi64 = core::f64::consts::PI;
+        let pi32 = core::f32::consts::PI;
+        let w = real::wrap_angle(a);
+        prop_assert!(w > -pi64 && w <= pi64, "wrap_angle({a:e}) = {w}");
+        let v = real::wrap_angle(b);
+        prop_assert!(v > -pi32 && v <= pi32, "wrap_angle({b:e}f32) = {v}");
+        // Inside the range nothing changes.
+        if a > -pi64 && a <= pi64 {
+            prop_assert_eq!(w, a);
+        }
+    }
+
+    #[test]
+    fn log_so3_is_finite_and_at_most_pi_for_every_finite_matrix(
+        m in prop::collection::vec(full_f64(), 9),
+        small in prop::collection::vec(-2.0f64..2.0, 9),
+    ) {
+        // The doc's promise: never NaN from finite input, angle in [0, pi].
+        for entries in [&m, &small] {
+            prop_assume!(entries.iter().all(|x| x.is_finite()));
+            let r = Matrix3::from_row_slice(entries);
+            let w = rotation::log_so3(&r);
+            prop_assert!(w.iter().all(|x| x.is_finite()), "{r:?} -> {w:?}");
+            prop_assert!(w.norm() <= core::f64::consts::PI + 1e-9, "{r:?} -> {w:?}");
+        }
+    }
+}
