@@ -161,11 +161,9 @@ impl ArmConfig {
     /// Checks every value.
     pub fn validate(&self) -> Result<()> {
         let pos = |x: f64| x.is_finite() && x > 0.0;
-        if self.trials == 0 {
-            bail!("trials must be at least 1");
-        }
-        if !pos(self.dt) || !pos(self.speed) || self.steps == 0 {
-            bail!("dt, speed and steps must be positive");
+        crate::config::validate_trials(self.trials)?;
+        if !pos(self.dt) || !pos(self.speed) || self.steps == 0 || self.steps > 100_000 {
+            bail!("dt and speed must be positive and steps in 1..=100000");
         }
         if !(0.0..=1.0).contains(&self.sparsity_min)
             || !(0.0..=1.0).contains(&self.sparsity_max)
@@ -177,11 +175,19 @@ impl ArmConfig {
         if !(w.min_radius < w.max_radius && w.min_z < w.max_z) {
             bail!("workspace needs min_radius < max_radius and min_z < max_z");
         }
-        if self.home_deg.iter().any(|d| !d.is_finite())
-            || !self.goal_spread_deg.is_finite()
-            || !self.start_spread_deg.is_finite()
-        {
-            bail!("home_deg and spreads must be finite");
+        if self.home_deg.iter().any(|d| !d.is_finite()) {
+            bail!("home_deg must be finite");
+        }
+        for (key, spread) in [
+            ("goal_spread_deg", self.goal_spread_deg),
+            ("start_spread_deg", self.start_spread_deg),
+        ] {
+            if !(0.0..=360.0).contains(&spread) {
+                bail!("{key} must lie in [0, 360] degrees (got {spread:e})");
+            }
+        }
+        if !(self.min_separation.is_finite() && self.min_separation >= 0.0) {
+            bail!("min_separation must be a non-negative number of metres");
         }
         self.user.validate("user")?;
         self.stop.validate("stop")?;

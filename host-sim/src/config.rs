@@ -376,14 +376,12 @@ impl StudyConfig {
     /// Checks every value, naming the first bad one.
     pub fn validate(&self) -> Result<()> {
         let w = &self.world;
-        if self.trials == 0 {
-            bail!("trials must be at least 1");
-        }
+        validate_trials(self.trials)?;
         if self.spaces.is_empty() {
             bail!("spaces must name at least one of r2, r3, se2, se3");
         }
-        if !(w.workspace.is_finite() && w.workspace > 0.0) {
-            bail!("world.workspace must be a positive number of metres");
+        if !(w.workspace.is_finite() && w.workspace > 0.0 && w.workspace <= MAX_WORKSPACE) {
+            bail!("world.workspace must be a positive number of metres, at most {MAX_WORKSPACE}");
         }
         if w.min_goals < 1 || w.max_goals > intent_core::MAX_GOALS || w.min_goals > w.max_goals {
             bail!(
@@ -427,6 +425,28 @@ impl StudyConfig {
         }
         Ok(())
     }
+}
+
+/// The most trials per group a study accepts (a 2-core machine runs about
+/// 5000 point-robot trials a second; a million is hours, not weeks, and
+/// their records fit in memory).
+pub const MAX_TRIALS: u32 = 1_000_000;
+
+/// The largest translational workspace half-width (m).
+pub const MAX_WORKSPACE: f64 = 100.0;
+
+/// The largest config file read (bytes).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// Checks a trial count against 1..=[`MAX_TRIALS`].
+pub fn validate_trials(trials: u32) -> Result<()> {
+    if trials == 0 {
+        bail!("trials must be at least 1");
+    }
+    if trials > MAX_TRIALS {
+        bail!("trials must be at most {MAX_TRIALS} per group (got {trials})");
+    }
+    Ok(())
 }
 
 /// Checks a study's scheme list: not empty, GRD among them, no repeats.
@@ -474,9 +494,9 @@ pub fn parse_table(text: &str) -> Result<toml::Table> {
 }
 
 /// `base` with the keys of `overlay` replaced: tables merge key by key,
-/// anything else replaces, and tagged enums (a table with `kind`) replace
-/// whole, so switching variant never leaves the old variant's fields
-/// behind. A key `base` does not have is an error naming it.
+/// anything else replaces, and enums (a table with `kind`, or one
+/// `Variant = ...` key) replace whole, so switching variant never leaves the
+/// old variant's fields behind. A key `base` does not have is an error naming it.
 pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, overlay: toml::Table) -> Result<T> {
     let mut merged = toml::Table::try_from(base).map_err(|e| anyhow::anyhow!("{e}"))?;
     merge(&mut merged, overlay);
@@ -485,10 +505,20 @@ pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, overlay: toml::Table) 
         .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", one_line(&e.to_string())))
 }
 
+/// Whether a table is an externally tagged enum value (`{ Variant = ... }`:
+/// one key, a Rust variant name), which must replace whole.
+fn is_variant(t: &toml::Table) -> bool {
+    t.len() == 1
+        && t.keys()
+            .all(|k| k.starts_with(|c: char| c.is_ascii_uppercase()))
+}
+
 fn merge(base: &mut toml::Table, overlay: toml::Table) {
     for (k, v) in overlay {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o))
+                if !o.contains_key("kind") && !is_variant(&o) =>
+            {
                 merge(b, o)
             }
             (_, v) => {
@@ -498,10 +528,25 @@ fn merge(base: &mut toml::Table, overlay: toml::Table) {
     }
 }
 
-/// Reads a config file as UTF-8 text, naming it in the error.
+/// Reads a config file as UTF-8 text, naming it in the error; a file over
+/// [`MAX_CONFIG_BYTES`] (or an endless stream such as `/dev/urandom`) is
+/// refused after reading that much.
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read config file {}", path.display()))
+    use std::io::Read;
+    let f = std::fs::File::open(path)
+        .with_context(|| format!("cannot read config file {}", path.display()))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_CONFIG_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read config file {}", path.display()))?;
+    if bytes.len() as u64 > MAX_CONFIG_BYTES {
+        bail!(
+            "config file {} is larger than {MAX_CONFIG_BYTES} bytes",
+            path.display()
+        );
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| anyhow::anyhow!("config file {} is not UTF-8 text", path.display()))
 }
 
 /// Squeezes a multi-line parser message onto one line.
@@ -548,6 +593,46 @@ mod tests {
         let e = StudyConfig::from_toml_over(Preset::Paper, "[world.mode_sets]\nr2 = [[[1]]]\n")
             .unwrap_err();
         assert!(e.to_string().contains("does not cover"), "{e}");
+    }
+
+    #[test]
+    fn an_externally_tagged_variant_replaces_whole() {
+        // The Boltzmann likelihood over the preset's angle-Gaussian one: the
+        // variant replaces, it does not merge into `{AngleGaussian, Boltzmann}`.
+        let c = StudyConfig::from_toml_over(
+            Preset::Paper,
+            "[inference.bayes.likelihood.Boltzmann]\nbeta = 2.0\n",
+        )
+        .unwrap();
+        assert_eq!(
+            c.inference.bayes.likelihood,
+            Likelihood::Boltzmann { beta: 2.0 }
+        );
+        // A variant's own fields still merge inside it.
+        let c = StudyConfig::from_toml_over(
+            Preset::AuthorsCode,
+            "[controller.selection.projection.SampledUser]\nkappa = 5.0\nsamples_per_goal = 2\nhorizon_steps = 10\n",
+        )
+        .unwrap();
+        assert!(matches!(
+            c.controller.selection.projection,
+            ProjectionCommands::SampledUser {
+                samples_per_goal: 2,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn limits_are_named() {
+        let e = StudyConfig::from_toml_over(Preset::Paper, "[world]\nworkspace = 1e308\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at most 100"), "{e}");
+        let e = StudyConfig::from_toml_over(Preset::Paper, "trials = 4294967295\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at most 1000000"), "{e}");
     }
 
     #[test]

@@ -41,11 +41,7 @@ enum Command {
 
 fn main() {
     if let Err(e) = run() {
-        eprintln!(
-            "host-sim: error: {}",
-            host_sim::config::one_line(&format!("{e:#}"))
-        );
-        std::process::exit(2);
+        commands::fail(&host_sim::config::one_line(&format!("{e:#}")));
     }
 }
 

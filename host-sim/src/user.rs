@@ -79,8 +79,13 @@ impl UserModel {
                 max_zero_probability,
                 max_scale_probability,
             } => {
-                if !(pos(speed) && pos(kappa)) {
-                    anyhow::bail!("{key}.speed and {key}.kappa must be positive");
+                if !pos(speed) {
+                    anyhow::bail!("{key}.speed must be positive");
+                }
+                // 1/kappa is the direction noise's variance: keep it finite
+                // and the noise meaningful.
+                if !(1e-3..=1e9).contains(&kappa) {
+                    anyhow::bail!("{key}.kappa must lie in [1e-3, 1e9] (got {kappa:e})");
                 }
                 if !(prob(max_zero_probability) && prob(max_scale_probability)) {
                     anyhow::bail!("{key} probabilities must lie in [0, 1]");

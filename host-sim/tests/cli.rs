@@ -277,3 +277,74 @@ fn fk_prints_one_json_object() {
         );
     }
 }
+
+fn one_line_exit_2(args: &[&str], needle: &str) {
+    let o = bin().args(args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {:?}", o.status);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn reproducers_of_the_reliability_report_exit_2_with_one_line() {
+    // Each of these panicked, aborted, hung or was accepted before.
+    let dir = std::env::temp_dir().join(format!("host-sim-rel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let ws = cfg("ws.toml", "[world]\nworkspace = 1e308\n");
+    one_line_exit_2(&["study", "--config", &ws], "at most 100");
+    one_line_exit_2(&["trial", "--config", &ws], "at most 100");
+    let spread = cfg("spread.toml", "start_spread_deg = 1e308\n");
+    one_line_exit_2(&["arm", "--config", &spread], "start_spread_deg");
+    for cmd in ["study", "arm", "bench"] {
+        one_line_exit_2(&[cmd, "--trials", "4294967295"], "at most 1000000");
+    }
+    let kappa = cfg(
+        "kappa.toml",
+        "[world.user]\nkind = \"noisy\"\nspeed = 0.2\nkappa = 5e-324\nmax_zero_probability = 0.1\nmax_scale_probability = 0.1\n",
+    );
+    one_line_exit_2(&["study", "--config", &kappa], "world.user.kappa");
+    one_line_exit_2(&["bench", "--threads", "0"], "--threads must be at least 1");
+    one_line_exit_2(&["study", "--config", "/dev/urandom"], "larger than");
+    // The Boltzmann likelihood is selectable from a file.
+    let boltz = cfg(
+        "b.toml",
+        "[inference.bayes.likelihood.Boltzmann]\nbeta = 2.0\n",
+    );
+    let o = bin().args(["config", "--print-default"]).output().unwrap();
+    assert!(o.status.success());
+    let out = dir.join("bz");
+    let o = bin()
+        .args([
+            "--quiet", "study", "--trials", "2", "--spaces", "r2", "--config", &boltz, "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("Boltzmann"));
+    // A full stdout is an error (exit 2), a closed pipe is not.
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let o = bin()
+        .args(["config", "--print-default"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot write to standard output"));
+    // An error with stderr full still exits 2 (no panic, which is 101).
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let o = bin()
+        .args(["study", "--trials", "0"])
+        .stderr(full)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(dir);
+}

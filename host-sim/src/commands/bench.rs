@@ -5,7 +5,7 @@ use crate::arm::{ArmConfig, ArmStudy};
 use crate::config::{Preset, StudyConfig};
 use crate::engine::Study;
 use crate::point::PointStudy;
-use anyhow::{Result, bail};
+use anyhow::Result;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -22,9 +22,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Result<()> {
-    if a.trials == 0 {
-        bail!("--trials must be at least 1");
-    }
+    crate::config::validate_trials(a.trials).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let pool = super::pool(a.threads)?;
     say!(
         "{} threads, {} trials per group and condition (default configurations)",

@@ -1,13 +1,12 @@
 //! The subcommands of `host-sim`, one module each; `main.rs` only parses
 //! and dispatches. Every error reaches `main` as one line and exit status 2.
 
-/// `println!` that ends the program quietly when stdout is closed (a pager
-/// or `head` that has read enough), instead of panicking on the broken pipe.
+/// `println!` that never panics: see [`stdout_failed`].
 macro_rules! say {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        if writeln!(std::io::stdout(), $($t)*).is_err() {
-            std::process::exit(0);
+        if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
+            $crate::commands::stdout_failed(e);
         }
     }};
 }
@@ -16,10 +15,29 @@ macro_rules! say {
 macro_rules! say_raw {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        if write!(std::io::stdout(), $($t)*).is_err() {
-            std::process::exit(0);
+        if let Err(e) = write!(std::io::stdout(), $($t)*) {
+            $crate::commands::stdout_failed(e);
         }
     }};
+}
+
+/// What a failed write to stdout ends in: quietly exit 0 when the reader
+/// has gone (a pager or `head` that read enough: a broken pipe); otherwise
+/// (a full disk, an I/O error) one line on stderr and exit 2, so that a
+/// redirect that lost output never passes for success.
+pub fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    fail(&format!("cannot write to standard output: {e}"))
+}
+
+/// Prints `host-sim: error: MESSAGE` on stderr (if stderr can be written at
+/// all) and exits with status 2.
+pub fn fail(message: &str) -> ! {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "host-sim: error: {message}");
+    std::process::exit(2)
 }
 
 pub mod arm;
