@@ -8,7 +8,9 @@ use host_sim::config::{Preset, StudyConfig};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     for preset in [Preset::Paper, Preset::AuthorsCode] {
         if let Ok(c) = StudyConfig::from_toml_over(preset, text) {
             assert!(c.validate().is_ok());

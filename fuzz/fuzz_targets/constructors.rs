@@ -19,7 +19,9 @@ fuzz_target!(|data: &[u8]| {
     let _ = GoalDistribution::from_probabilities(&w);
     let _ = GoalDistribution::from_weights_floored(&w, input.f64());
     let _ = GoalDistribution::<f64>::uniform(n);
-    let dims: Vec<usize> = (0..input.u8() % 8).map(|_| input.u8() as usize % 10).collect();
+    let dims: Vec<usize> = (0..input.u8() % 8)
+        .map(|_| input.u8() as usize % 10)
+        .collect();
     let _ = ControlMode::from_dims(&dims);
     let _ = ControlMode::from_bits(input.u8());
     let _ = ControlMode::single(input.u8() as usize);
@@ -38,7 +40,9 @@ fuzz_target!(|data: &[u8]| {
     if config.validate().is_err() || start.validate().is_err() {
         return;
     }
-    let Some(p) = input.distribution::<f64>(goals.len()) else { return };
+    let Some(p) = input.distribution::<f64>(goals.len()) else {
+        return;
+    };
     let robot = PointRobot { space };
     let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
     let seed = input.u64();
@@ -52,7 +56,15 @@ fuzz_target!(|data: &[u8]| {
         state: &start,
         weights: None,
     };
-    let one = select_mode_seeded(&proj, config.scheme, &config.selection, &modes, current, &scale, seed);
+    let one = select_mode_seeded(
+        &proj,
+        config.scheme,
+        &config.selection,
+        &modes,
+        current,
+        &scale,
+        seed,
+    );
     let ctx = SelectionContext {
         kinematics: &robot,
         goals: &goals,

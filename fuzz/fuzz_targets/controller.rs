@@ -23,7 +23,10 @@ fn drive<R: Real, K: Kinematics<R> + Clone>(
         let before = (c.mode(), c.ticks(), *c.distribution(), c.selecting());
         if input.u8() % 8 == 0 {
             if c.set_mode(input.u8() as usize).is_err() {
-                assert_eq!(before, (c.mode(), c.ticks(), *c.distribution(), c.selecting()));
+                assert_eq!(
+                    before,
+                    (c.mode(), c.ticks(), *c.distribution(), c.selecting())
+                );
             }
             continue;
         }
@@ -31,7 +34,10 @@ fn drive<R: Real, K: Kinematics<R> + Clone>(
         let x = state(input);
         match c.tick(&u, &x) {
             Ok(out) => check_output(&out, n_goals, n_modes),
-            Err(_) => assert_eq!(before, (c.mode(), c.ticks(), *c.distribution(), c.selecting())),
+            Err(_) => assert_eq!(
+                before,
+                (c.mode(), c.ticks(), *c.distribution(), c.selecting())
+            ),
         }
     }
 }
@@ -42,7 +48,9 @@ fn run<R: Real>(input: &mut Input, kind: u8) {
     if kind % 5 == 4 {
         // The MICO arm: goals in SE(3), joint states.
         let goals: Vec<Pose<R>> = (0..n).map(|_| input.pose(Space::Se3)).collect();
-        let Ok(goals) = GoalSet::new(&goals) else { return };
+        let Ok(goals) = GoalSet::new(&goals) else {
+            return;
+        };
         let modes = input.modes(6);
         let initial = input.u8() as usize % modes.len();
         let q = Joints::<R, 6>::from_fn(|_, _| input.real());
@@ -54,7 +62,9 @@ fn run<R: Real>(input: &mut Input, kind: u8) {
     }
     let space = Space::ALL[kind as usize % 4];
     let goals: Vec<Pose<R>> = (0..n).map(|_| input.pose(space)).collect();
-    let Ok(goals) = GoalSet::new(&goals) else { return };
+    let Ok(goals) = GoalSet::new(&goals) else {
+        return;
+    };
     let modes = input.modes(space.n_dims());
     let start = input.pose(space);
     let initial = input.u8() as usize % modes.len();

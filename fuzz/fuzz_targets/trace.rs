@@ -36,7 +36,10 @@ fuzz_target!(|data: &[u8]| {
         });
     if let Some(n) = n {
         let bytes = &framed[..n];
-        for verdict in [replay::<f32>(bytes, &mut scratch), replay::<f64>(bytes, &mut scratch)] {
+        for verdict in [
+            replay::<f32>(bytes, &mut scratch),
+            replay::<f64>(bytes, &mut scratch),
+        ] {
             // One frame and no end frame is never a complete, passing trace.
             assert!(!matches!(verdict, Verdict::Pass { runs, .. } if runs > 0));
         }

@@ -46,7 +46,15 @@ impl<'a> Input<'a> {
     pub fn f64(&mut self) -> f64 {
         match self.u8() % 8 {
             0 => f64::from_bits(self.u64()),
-            1 => [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e308, -1e-300][self.u8() as usize % 7],
+            1 => [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                0.0,
+                -0.0,
+                1e308,
+                -1e-300,
+            ][self.u8() as usize % 7],
             _ => f64::from(self.u16() as i16) / 8192.0,
         }
     }
@@ -96,7 +104,9 @@ impl<'a> Input<'a> {
                 modes.push(m);
             }
         }
-        ModeSet::new(n, &modes).or_else(|_| ModeSet::singles(n)).unwrap_or_else(|_| unreachable!())
+        ModeSet::new(n, &modes)
+            .or_else(|_| ModeSet::singles(n))
+            .unwrap_or_else(|_| unreachable!())
     }
     /// A scheme.
     pub fn scheme(&mut self) -> SelectionScheme {
@@ -105,7 +115,9 @@ impl<'a> Input<'a> {
     /// An inference scheme with fuzzed parameters.
     pub fn inference<R: Real>(&mut self) -> Inference<R> {
         match self.u8() % 4 {
-            0 => Inference::Proximity { radius: self.real() },
+            0 => Inference::Proximity {
+                radius: self.real(),
+            },
             1 => Inference::Directedness,
             2 => Inference::Bayes(BayesParams {
                 likelihood: if self.u8() % 2 == 0 {
@@ -145,9 +157,11 @@ impl<'a> Input<'a> {
         c.selection_budget = u32::from(self.u8() % 64);
         c.selection.horizon_steps = 1 + u16::from(self.u8() % 12);
         c.selection.heuristic_long_steps = c.selection.horizon_steps + u16::from(self.u8() % 12);
-        c.selection.adaptive_metric =
-            [InformationMetric::Kl, InformationMetric::Entropy, InformationMetric::Heuristic]
-                [self.u8() as usize % 3];
+        c.selection.adaptive_metric = [
+            InformationMetric::Kl,
+            InformationMetric::Entropy,
+            InformationMetric::Heuristic,
+        ][self.u8() as usize % 3];
         if flags & (1 << 8) != 0 {
             c.autonomy = Autonomy {
                 repeller_mu: Some(self.real()),
