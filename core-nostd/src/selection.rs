@@ -909,8 +909,13 @@ mod tests {
     }
 
     fn pick(scheme: SelectionScheme, inference: Inference<f64>) -> ModeChoice<f64> {
+        pick_with(scheme, inference, &[0.5, 0.5])
+    }
+
+    /// The scene from distribution `p`.
+    fn pick_with(scheme: SelectionScheme, inference: Inference<f64>, p: &[f64]) -> ModeChoice<f64> {
         let (goals, state) = scene();
-        let p = GoalDistribution::uniform(2).unwrap();
+        let p = GoalDistribution::from_probabilities(p).unwrap();
         let proj = Projection {
             kinematics: &PointRobot { space: Space::R2 },
             goals: &goals,
@@ -973,9 +978,8 @@ mod tests {
         assert!((c.scores[0] - 0.5).abs() < 1e-15 && (c.scores[1] - 0.3).abs() < 1e-15);
     }
 
-    #[test]
-    fn greedy_on_a_three_mode_scene() {
-        // R3, goal at (0.1, -0.4, 0.2): modes {[1,2],[3]} pull 0.5 vs 0.2.
+    /// R3, one goal at (0.1, -0.4, 0.2), modes {[1,2],[3]}, current [3].
+    fn three_mode_scene(scheme: SelectionScheme) -> ModeChoice<f64> {
         let goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, -0.4, 0.2))]).unwrap();
         let state = Pose::R3(nalgebra::Vector3::zeros());
         let p = GoalDistribution::uniform(1).unwrap();
@@ -997,39 +1001,26 @@ mod tests {
             ],
         )
         .unwrap();
-        let c = select_mode(
+        select_mode(
             &proj,
-            SelectionScheme::Greedy,
+            scheme,
             &SelectionParams::paper(),
             &modes,
             1,
             &[[1.0; MAX_DIMS]; MAX_GOALS],
-        );
+        )
+    }
+
+    #[test]
+    fn greedy_on_a_three_mode_scene() {
+        // Modes {[1,2],[3]} pull 0.5 vs 0.2.
+        let c = three_mode_scene(SelectionScheme::Greedy);
         assert_eq!(c.mode, 0);
         assert!((c.scores[0] - 0.5_f64).abs() < 1e-15);
     }
 
     fn pick_from(scheme: SelectionScheme, p: &[f64]) -> ModeChoice<f64> {
-        let (goals, state) = scene();
-        let p = GoalDistribution::from_probabilities(p).unwrap();
-        let inference = Inference::paper_dnf();
-        let proj = Projection {
-            kinematics: &PointRobot { space: Space::R2 },
-            goals: &goals,
-            inference: &inference,
-            dt: 0.1,
-            p: &p,
-            state: &state,
-            weights: None,
-        };
-        select_mode(
-            &proj,
-            scheme,
-            &SelectionParams::paper(),
-            &ModeSet::singles(2).unwrap(),
-            0,
-            &[[1.0; MAX_DIMS]; MAX_GOALS],
-        )
+        pick_with(scheme, Inference::paper_dnf(), p)
     }
 
     #[test]
@@ -1062,41 +1053,10 @@ mod tests {
         // One goal: p = (1) is "uncertain" for ADA (1 x 1 < 1.2), but every
         // KL score is 0, so no mode is more informative. KL's tie rule keeps
         // the current mode [3]; ADA takes GRD's [1,2] (pull 0.5 against 0.2).
-        let goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, -0.4, 0.2))]).unwrap();
-        let state = Pose::R3(nalgebra::Vector3::zeros());
-        let p = GoalDistribution::uniform(1).unwrap();
-        let inf = Inference::paper_dnf();
-        let proj = Projection {
-            kinematics: &PointRobot { space: Space::R3 },
-            goals: &goals,
-            inference: &inf,
-            dt: 0.1,
-            p: &p,
-            state: &state,
-            weights: None,
-        };
-        let modes = ModeSet::new(
-            3,
-            &[
-                ControlMode::from_dims(&[0, 1]).unwrap(),
-                ControlMode::single(2).unwrap(),
-            ],
-        )
-        .unwrap();
-        let go = |scheme| {
-            select_mode(
-                &proj,
-                scheme,
-                &SelectionParams::paper(),
-                &modes,
-                1,
-                &[[1.0; MAX_DIMS]; MAX_GOALS],
-            )
-        };
-        let kl = go(SelectionScheme::Kl);
+        let kl = three_mode_scene(SelectionScheme::Kl);
         assert_eq!(kl.mode, 1);
         assert_eq!(kl.scores[..2], [0.0, 0.0]);
-        let ada = go(SelectionScheme::Adaptive);
+        let ada = three_mode_scene(SelectionScheme::Adaptive);
         assert_eq!(ada.mode, 0);
         assert!((ada.scores[0] - 0.5_f64).abs() < 1e-15 && (ada.scores[1] - 0.2).abs() < 1e-15);
     }

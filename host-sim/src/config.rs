@@ -359,11 +359,6 @@ impl StudyConfig {
         }
     }
 
-    /// The conditions every trial runs: the schemes, then the control.
-    pub fn conditions(&self) -> Vec<Condition> {
-        conditions(&self.schemes, self.no_assistance_control)
-    }
-
     /// The three inference schemes in Table I order.
     pub fn inference_schemes(&self) -> [Inference<f64>; 3] {
         [
