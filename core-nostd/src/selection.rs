@@ -557,16 +557,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
         loop {
             let maximise = match scheme {
                 SelectionScheme::Greedy | SelectionScheme::Adaptive => {
-                    let proj = Projection {
-                        kinematics: ctx.kinematics,
-                        goals: ctx.goals,
-                        inference: ctx.inference,
-                        dt: ctx.dt,
-                        p: &self.p0,
-                        state: &self.x0,
-                        weights: ctx.weights,
-                    };
-                    greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
+                    self.greedy(ctx);
                     Some(true)
                 }
                 SelectionScheme::Entropy | SelectionScheme::EntropyArgmax | SelectionScheme::Kl => {
@@ -647,16 +638,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                     && all_tie(scores, params.tie_tolerance)
                 {
                     // No mode is more informative than another: make progress.
-                    let proj = Projection {
-                        kinematics: ctx.kinematics,
-                        goals: ctx.goals,
-                        inference: ctx.inference,
-                        dt: ctx.dt,
-                        p: &self.p0,
-                        state: &self.x0,
-                        weights: ctx.weights,
-                    };
-                    greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
+                    self.greedy(ctx);
                     let scores = self.scores.get(..n_modes).unwrap_or(&[]);
                     let mode = choose(scores, self.current, true, params.tie_tolerance);
                     return Some(ModeChoice {
@@ -671,6 +653,20 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 });
             }
         }
+    }
+
+    /// GRD's scores from the job's snapshot, into `scores`.
+    fn greedy<K: Kinematics<R, State = S>>(&mut self, ctx: &SelectionContext<'_, R, K>) {
+        let proj = Projection {
+            kinematics: ctx.kinematics,
+            goals: ctx.goals,
+            inference: ctx.inference,
+            dt: ctx.dt,
+            p: &self.p0,
+            state: &self.x0,
+            weights: ctx.weights,
+        };
+        greedy_scores(&proj, ctx.modes, ctx.greedy_scale, &mut self.scores);
     }
 
     /// The command of the current ENT/KL rollout: the `inner`-th vertex, or
