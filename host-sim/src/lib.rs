@@ -20,6 +20,7 @@ pub mod config;
 pub mod engine;
 pub mod episode;
 pub mod golden;
+pub mod instructions;
 pub mod output;
 pub mod plot;
 pub mod point;

@@ -35,6 +35,8 @@ enum Command {
     Fk(commands::fk::Args),
     /// Measure trials per second for each group and condition of both studies.
     Bench(commands::bench::Args),
+    /// Run one case of the deterministic instruction-count benchmark (see scripts/instructions).
+    Instructions(commands::instructions::Args),
     /// Print a configuration.
     Config(commands::config::Args),
 }
@@ -74,6 +76,7 @@ fn run() -> Result<()> {
         Command::Arm(a) => commands::arm::run(a, quiet),
         Command::Fk(a) => commands::fk::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Instructions(a) => commands::instructions::run(a),
         Command::Config(a) => commands::config::run(a),
     }
 }

@@ -45,6 +45,7 @@ pub mod bench;
 pub mod config;
 pub mod fk;
 pub mod golden;
+pub mod instructions;
 pub mod study;
 pub mod trial;
 
