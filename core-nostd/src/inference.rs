@@ -16,8 +16,8 @@
 //! Every result goes through [`GoalDistribution::from_weights_floored`], so
 //! no probability is ever below [`Inference::floor`]: the collapse guard.
 
-use crate::pose::{dot_n, norm_n};
-use crate::{Command, GoalDistribution, MAX_GOALS, Real};
+use crate::pose::norm_n;
+use crate::{Command, GoalDistribution, MAX_DIMS, MAX_GOALS, Real};
 use core::fmt;
 use serde::{Deserialize, Serialize};
 
@@ -63,16 +63,50 @@ impl<R: Real> Evidence<R> {
     /// Computes the evidence from the user's command and the per-goal
     /// task-space differences (only the first `n_dims` components count).
     pub fn gather(u_h: &Command<R>, deltas: &[Command<R>], n_dims: usize) -> Self {
-        let u_norm = norm_n(u_h, n_dims);
+        Self::gather_normed(u_h, norm_n(u_h, n_dims), deltas, n_dims)
+    }
+
+    /// [`gather`](Self::gather) with `u_norm = ||u_h||` (over `n_dims`)
+    /// already computed: forward projection holds one command for a whole
+    /// rollout, so it computes the norm once.
+    pub fn gather_normed(
+        u_h: &Command<R>,
+        u_norm: R,
+        deltas: &[Command<R>],
+        n_dims: usize,
+    ) -> Self {
+        // The dimension count as a constant lets every per-goal loop unroll;
+        // the arithmetic and its order are those of `norm_n` and `dot_n`.
+        match n_dims {
+            0 => Self::gather_fixed::<0>(u_h, u_norm, deltas),
+            1 => Self::gather_fixed::<1>(u_h, u_norm, deltas),
+            2 => Self::gather_fixed::<2>(u_h, u_norm, deltas),
+            3 => Self::gather_fixed::<3>(u_h, u_norm, deltas),
+            4 => Self::gather_fixed::<4>(u_h, u_norm, deltas),
+            5 => Self::gather_fixed::<5>(u_h, u_norm, deltas),
+            _ => Self::gather_fixed::<MAX_DIMS>(u_h, u_norm, deltas),
+        }
+    }
+
+    #[inline(always)]
+    fn gather_fixed<const N: usize>(u_h: &Command<R>, u_norm: R, deltas: &[Command<R>]) -> Self {
         let moving = u_norm > R::zero();
         let mut cos = [None; MAX_GOALS];
         let mut distance = [R::zero(); MAX_GOALS];
         let n_goals = deltas.len().min(MAX_GOALS);
+        let u = u_h.as_slice();
         for ((c, d), delta) in cos.iter_mut().zip(distance.iter_mut()).zip(deltas) {
-            let dn = norm_n(delta, n_dims);
+            let v = delta.as_slice();
+            let mut sq = R::zero();
+            let mut dot = R::zero();
+            for (&vk, &uk) in v.iter().zip(u).take(N) {
+                sq += vk * vk;
+                dot += uk * vk;
+            }
+            let dn = sq.r_sqrt();
             *d = dn;
             if moving && dn > R::zero() {
-                let v = dot_n(u_h, delta, n_dims) / (u_norm * dn);
+                let v = dot / (u_norm * dn);
                 *c = Some(v.r_max(-R::one()).r_min(R::one()));
             }
         }

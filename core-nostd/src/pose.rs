@@ -390,16 +390,56 @@ impl<R: Real> GoalSet<R> {
 
     /// As [`deltas_from`](Self::deltas_from), reusing the SE(3) log maps of
     /// the previous call when the robot's orientation is bit for bit the
-    /// same (as it is along a purely translational projection). The result
-    /// is identical to `deltas_from`.
+    /// same (as it is along a purely translational projection). It writes
+    /// only the first `n_k` components of each slot (the rest keep what they
+    /// hold: zeros in every caller's buffer); those are identical to
+    /// `deltas_from`'s.
     pub(crate) fn deltas_from_cached(
         &self,
         robot: &Pose<R>,
         cache: &mut DeltaCache<R>,
         out: &mut [Command<R>; MAX_GOALS],
     ) -> Result<usize, PoseError> {
-        let Pose::Se3 { position, rotation } = robot else {
-            return self.deltas_from(robot, out);
+        // One match on the robot's space, then a plain loop over the goals:
+        // the arithmetic of `Pose::delta_to`, component by component.
+        let mismatch = Err(PoseError::SpaceMismatch);
+        let (position, rotation) = match robot {
+            Pose::R2(r) => {
+                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                    let Pose::R2(g) = g else { return mismatch };
+                    slot[0] = g[0] - r[0];
+                    slot[1] = g[1] - r[1];
+                }
+                return Ok(self.goals.len());
+            }
+            Pose::R3(r) => {
+                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                    let Pose::R3(g) = g else { return mismatch };
+                    for k in 0..3 {
+                        slot[k] = g[k] - r[k];
+                    }
+                }
+                return Ok(self.goals.len());
+            }
+            Pose::Se2 {
+                position: r,
+                heading: hr,
+            } => {
+                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                    let Pose::Se2 {
+                        position: g,
+                        heading: hg,
+                    } = g
+                    else {
+                        return mismatch;
+                    };
+                    slot[0] = g[0] - r[0];
+                    slot[1] = g[1] - r[1];
+                    slot[2] = wrap_angle(*hg - *hr);
+                }
+                return Ok(self.goals.len());
+            }
+            Pose::Se3 { position, rotation } => (position, rotation),
         };
         let hit = cache.rotation.is_some_and(|c| same_bits(&c, rotation))
             && cache.goals == self.goals.len();
@@ -419,12 +459,10 @@ impl<R: Real> GoalSet<R> {
                 }
                 None => log_so3(&mul3_bt(gr, rotation)),
             };
-            let mut d = Command::<R>::zeros();
             for k in 0..3 {
-                d[k] = gp[k] - position[k];
-                d[3 + k] = w[k];
+                slot[k] = gp[k] - position[k];
+                slot[3 + k] = w[k];
             }
-            *slot = d;
         }
         cache.rotation = Some(*rotation);
         cache.goals = self.goals.len();

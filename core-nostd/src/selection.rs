@@ -15,7 +15,8 @@
 //! the best (in particular when all modes are equal); otherwise the lowest
 //! index among the best wins.
 
-use crate::pose::{DeltaCache, Kinematics, weigh};
+use crate::inference::Evidence;
+use crate::pose::{DeltaCache, Kinematics, norm_n, weigh};
 use crate::sampling::{ProjectionCommands, SplitMix64, sample_command};
 use crate::{
     Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
@@ -280,9 +281,10 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
         let mut p = *self.p;
         let mut x = *self.state;
         let mut p_short = p;
-        let mut cache = DeltaCache::default();
+        let mut rollout = Rollout::default();
+        rollout.hold(u_h, self.weights, self.kinematics.space().n_dims());
         for s in 1..=long {
-            let ok = projection_step(
+            let ok = rollout.step(
                 self.kinematics,
                 self.goals,
                 self.inference,
@@ -290,8 +292,6 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
                 self.weights,
                 &mut p,
                 &mut x,
-                u_h,
-                &mut cache,
             );
             if !ok {
                 break;
@@ -307,41 +307,81 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
     }
 }
 
-/// One period of forward projection (Algorithm 1, lines 6-8): update the
-/// intent at the current state from the weighted command and differences,
-/// then the kinematics (`cache` keeps SE(3) log maps while the orientation
-/// does not change). False (and nothing changed) when the goals and the
-/// kinematics disagree on the space.
-#[allow(clippy::too_many_arguments)]
-fn projection_step<R: Real, K: Kinematics<R>>(
-    kinematics: &K,
-    goals: &GoalSet<R>,
-    inference: &Inference<R>,
-    dt: R,
-    weights: Option<&Command<R>>,
-    p: &mut GoalDistribution<R>,
-    x: &mut K::State,
-    u: &Command<R>,
-    cache: &mut DeltaCache<R>,
-) -> bool {
-    let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
-    let pose = kinematics.pose(x);
-    let Ok(n) = goals.deltas_from_cached(&pose, cache, &mut deltas) else {
-        return false;
-    };
-    let n_dims = kinematics.space().n_dims();
-    let deltas = deltas.get_mut(..n).unwrap_or(&mut []);
-    match weights {
-        Some(w) => {
+/// What one rollout of forward projection works with: the command it holds
+/// (constant over the horizon, so what the evidence sees of it and its norm
+/// are computed once), the goals' differences of the current step, and the
+/// SE(3) log maps kept while the orientation does not change.
+#[derive(Debug, Clone, Copy)]
+struct Rollout<R: Real> {
+    /// `u_h`, as the kinematics integrates it.
+    u: Command<R>,
+    /// `u_h` as the evidence sees it (weighted when weights are given).
+    seen: Command<R>,
+    /// `||seen||` over the space's dimensions.
+    seen_norm: R,
+    /// The task-space differences to each goal (only the first `n_k`
+    /// components are ever written; the rest stay zero).
+    deltas: [Command<R>; MAX_GOALS],
+    cache: DeltaCache<R>,
+}
+
+impl<R: Real> Default for Rollout<R> {
+    fn default() -> Self {
+        Self {
+            u: Command::zeros(),
+            seen: Command::zeros(),
+            seen_norm: R::zero(),
+            deltas: [Command::zeros(); MAX_GOALS],
+            cache: DeltaCache::default(),
+        }
+    }
+}
+
+impl<R: Real> Rollout<R> {
+    /// Starts holding `u` (Algorithm 1, line 5).
+    fn hold(&mut self, u: &Command<R>, weights: Option<&Command<R>>, n_dims: usize) {
+        self.u = *u;
+        self.seen = match weights {
+            Some(w) => weigh(u, w),
+            None => *u,
+        };
+        self.seen_norm = norm_n(&self.seen, n_dims);
+    }
+
+    /// One period of forward projection (Algorithm 1, lines 6-8): update
+    /// the intent at the current state from the held command and the
+    /// (weighted) differences, then the kinematics. False (and nothing
+    /// changed) when the goals and the kinematics disagree on the space.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn step<K: Kinematics<R>>(
+        &mut self,
+        kinematics: &K,
+        goals: &GoalSet<R>,
+        inference: &Inference<R>,
+        dt: R,
+        weights: Option<&Command<R>>,
+        p: &mut GoalDistribution<R>,
+        x: &mut K::State,
+    ) -> bool {
+        let pose = kinematics.pose(x);
+        let Ok(n) = goals.deltas_from_cached(&pose, &mut self.cache, &mut self.deltas) else {
+            return false;
+        };
+        let n_dims = kinematics.space().n_dims();
+        let deltas = self.deltas.get_mut(..n).unwrap_or(&mut []);
+        if let Some(w) = weights {
             for d in deltas.iter_mut() {
                 *d = weigh(d, w);
             }
-            *p = inference.update(p, &weigh(u, w), deltas, n_dims, dt);
         }
-        None => *p = inference.update(p, u, deltas, n_dims, dt),
+        if deltas.len() == p.len() {
+            let ev = Evidence::gather_normed(&self.seen, self.seen_norm, deltas, n_dims);
+            *p = inference.update_with(p, &ev, dt);
+        }
+        *x = kinematics.step(x, &self.u, dt);
+        true
     }
-    *x = kinematics.step(x, u, dt);
-    true
 }
 
 /// The outcome of one mode selection.
@@ -479,11 +519,9 @@ pub struct SelectionJob<R: Real, S: Copy> {
     total: R,
     scores: [R; MAX_MODES],
     per_dim: [R; MAX_DIMS],
-    cache: DeltaCache<R>,
-    /// The sampled-user projection's generator and the command it drew for
-    /// the current rollout.
+    rollout: Rollout<R>,
+    /// The sampled-user projection's generator.
     rng: SplitMix64,
-    sampled: Command<R>,
 }
 
 impl<R: Real, S: Copy> SelectionJob<R, S> {
@@ -510,9 +548,8 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             total: R::zero(),
             scores: [R::zero(); MAX_MODES],
             per_dim: [R::zero(); MAX_DIMS],
-            cache: DeltaCache::default(),
+            rollout: Rollout::default(),
             rng: SplitMix64::new(seed),
-            sampled: Command::zeros(),
         }
     }
 
@@ -579,9 +616,12 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                                 return None;
                             }
                             budget -= 1;
-                            let u = self.rollout_command(ctx, m);
+                            if self.step == 0 {
+                                let u = self.rollout_command(ctx, m);
+                                self.rollout.hold(&u, ctx.weights, ctx.modes.n_dims());
+                            }
                             let h = projection_steps(params);
-                            if self.advance(ctx, &u, h, h) {
+                            if self.advance(ctx, h, h) {
                                 self.total += if scheme == SelectionScheme::Kl {
                                     self.p.kl_bits(&self.p0)
                                 } else {
@@ -605,19 +645,21 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                         Some(true)
                     } else {
                         let k = self.outer / 2;
-                        let sign = if self.outer.is_multiple_of(2) {
-                            R::one()
-                        } else {
-                            -R::one()
-                        };
-                        let mut u = Command::<R>::zeros();
-                        u[k] = sign * params.v_lim;
                         if budget == 0 {
                             return None;
                         }
                         budget -= 1;
-                        if self.advance(ctx, &u, params.horizon_steps, params.heuristic_long_steps)
-                        {
+                        if self.step == 0 {
+                            let sign = if self.outer.is_multiple_of(2) {
+                                R::one()
+                            } else {
+                                -R::one()
+                            };
+                            let mut u = Command::<R>::zeros();
+                            u[k] = sign * params.v_lim;
+                            self.rollout.hold(&u, ctx.weights, ctx.modes.n_dims());
+                        }
+                        if self.advance(ctx, params.horizon_steps, params.heuristic_long_steps) {
                             if let Some(d) = self.per_dim.get_mut(k) {
                                 *d += heuristic_metric(
                                     &self.p_short,
@@ -687,18 +729,15 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 samples_per_goal,
                 ..
             } => {
-                if self.step == 0 {
-                    let g = self.inner / usize::from(samples_per_goal.max(1));
-                    let pose = ctx.kinematics.pose(&self.x0);
-                    let to_goal = ctx
-                        .goals
-                        .poses()
-                        .get(g)
-                        .and_then(|goal| pose.delta_to(goal).ok())
-                        .unwrap_or(Command::zeros());
-                    self.sampled = sample_command(&mut self.rng, &to_goal, m, kappa, params.v_lim);
-                }
-                self.sampled
+                let g = self.inner / usize::from(samples_per_goal.max(1));
+                let pose = ctx.kinematics.pose(&self.x0);
+                let to_goal = ctx
+                    .goals
+                    .poses()
+                    .get(g)
+                    .and_then(|goal| pose.delta_to(goal).ok())
+                    .unwrap_or(Command::zeros());
+                sample_command(&mut self.rng, &to_goal, m, kappa, params.v_lim)
             }
         }
     }
@@ -727,7 +766,6 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
     fn advance<K: Kinematics<R, State = S>>(
         &mut self,
         ctx: &SelectionContext<'_, R, K>,
-        u: &Command<R>,
         short: u16,
         long: u16,
     ) -> bool {
@@ -736,7 +774,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             self.x = self.x0;
             self.p_short = self.p0;
         }
-        let ok = projection_step(
+        let ok = self.rollout.step(
             ctx.kinematics,
             ctx.goals,
             ctx.inference,
@@ -744,8 +782,6 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             ctx.weights,
             &mut self.p,
             &mut self.x,
-            u,
-            &mut self.cache,
         );
         if !ok {
             self.step = 0;
@@ -1212,8 +1248,8 @@ mod tests {
         u[0] = 0.2;
         let d = state.delta_to(&goals.poses()[0]).unwrap();
         let w = crate::pose::dimension_weights(Space::Se2, 0.1);
-        let raw = crate::inference::Evidence::gather(&u, &[d], 3);
-        let weighted = crate::inference::Evidence::gather(&weigh(&u, &w), &[weigh(&d, &w)], 3);
+        let raw = Evidence::gather(&u, &[d], 3);
+        let weighted = Evidence::gather(&weigh(&u, &w), &[weigh(&d, &w)], 3);
         assert!((raw.cos[0].unwrap() - 0.3 / 1.09f64.sqrt()).abs() < 1e-15);
         assert!((weighted.cos[0].unwrap() - 0.3 / 0.1f64.sqrt()).abs() < 1e-15);
     }
