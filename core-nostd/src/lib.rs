@@ -131,7 +131,7 @@ pub use controller::{ConfigError, Controller, ControllerConfig, TickError, TickO
 pub use distribution::{DistributionError, GoalDistribution};
 pub use inference::{BayesParams, DnfParams, Inference, InferenceError, Likelihood};
 pub use mode::{ControlMode, ModeError, ModeSet};
-pub use pose::{GoalSet, Kinematics, PointRobot, Pose, PoseError, Space};
+pub use pose::{GoalSet, HeldCommand, Kinematics, PointRobot, Pose, PoseError, Space};
 pub use real::Real;
 pub use sampling::ProjectionCommands;
 pub use selection::{

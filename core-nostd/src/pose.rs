@@ -281,36 +281,60 @@ impl<R: Real> Pose<R> {
     /// wrapped; SE(3) `R <- exp([w] dt) R` with `w` in the world frame, then
     /// re-orthonormalised.
     pub fn step(&self, u: &Command<R>, dt: R) -> Pose<R> {
+        self.step_held(&HeldCommand::new(u, dt))
+    }
+
+    /// [`step`](Self::step) under a command held for several periods, whose
+    /// displacement `u dt` and rotation `exp([w] dt)` are computed once.
+    pub fn step_held(&self, held: &HeldCommand<R>) -> Pose<R> {
+        let d = &held.displacement;
         match self {
-            Pose::R2(p) => Pose::R2(Vector2::new(p[0] + u[0] * dt, p[1] + u[1] * dt)),
-            Pose::R3(p) => Pose::R3(Vector3::new(
-                p[0] + u[0] * dt,
-                p[1] + u[1] * dt,
-                p[2] + u[2] * dt,
-            )),
+            Pose::R2(p) => Pose::R2(Vector2::new(p[0] + d[0], p[1] + d[1])),
+            Pose::R3(p) => Pose::R3(Vector3::new(p[0] + d[0], p[1] + d[1], p[2] + d[2])),
             Pose::Se2 { position, heading } => Pose::Se2 {
-                position: Vector2::new(position[0] + u[0] * dt, position[1] + u[1] * dt),
-                heading: wrap_angle(*heading + u[2] * dt),
+                position: Vector2::new(position[0] + d[0], position[1] + d[1]),
+                heading: wrap_angle(*heading + d[2]),
             },
-            Pose::Se3 { position, rotation } => {
-                let w = Vector3::new(u[3] * dt, u[4] * dt, u[5] * dt);
+            Pose::Se3 { position, rotation } => Pose::Se3 {
+                position: Vector3::new(position[0] + d[0], position[1] + d[1], position[2] + d[2]),
                 // No rotation leaves the orientation exactly as it was (and
                 // lets forward projection reuse its log maps, see
                 // `DeltaCache`).
-                let rotation = if w == Vector3::zeros() {
-                    *rotation
-                } else {
-                    orthonormalise(&mul3(&exp_so3(&w), rotation))
-                };
-                Pose::Se3 {
-                    position: Vector3::new(
-                        position[0] + u[0] * dt,
-                        position[1] + u[1] * dt,
-                        position[2] + u[2] * dt,
-                    ),
-                    rotation,
-                }
-            }
+                rotation: match &held.turn {
+                    None => *rotation,
+                    Some(e) => orthonormalise(&mul3(e, rotation)),
+                },
+            },
+        }
+    }
+}
+
+/// A velocity command held for one or more control periods, with what each
+/// period applies computed once: the displacement `u dt` and, for SE(3), the
+/// rotation `exp([w] dt)` (none when `w dt` is zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldCommand<R: Real> {
+    /// The command `u`.
+    pub u: Command<R>,
+    /// The period `dt`.
+    pub dt: R,
+    displacement: Command<R>,
+    turn: Option<Matrix3<R>>,
+}
+
+impl<R: Real> HeldCommand<R> {
+    /// Holds `u` for periods of `dt`.
+    pub fn new(u: &Command<R>, dt: R) -> Self {
+        let mut displacement = Command::zeros();
+        for (d, &uk) in displacement.iter_mut().zip(u.iter()) {
+            *d = uk * dt;
+        }
+        let w = Vector3::new(displacement[3], displacement[4], displacement[5]);
+        Self {
+            u: *u,
+            dt,
+            displacement,
+            turn: (w != Vector3::zeros()).then(|| exp_so3(&w)),
         }
     }
 }
@@ -441,32 +465,24 @@ impl<R: Real> GoalSet<R> {
             }
             Pose::Se3 { position, rotation } => (position, rotation),
         };
-        let hit = cache.rotation.is_some_and(|c| same_bits(&c, rotation))
-            && cache.goals == self.goals.len();
-        for (i, (slot, g)) in out.iter_mut().zip(self.goals.iter()).enumerate() {
-            let Pose::Se3 {
-                position: gp,
-                rotation: gr,
-            } = g
-            else {
-                return Err(PoseError::SpaceMismatch);
-            };
-            let w = match cache.logs.get_mut(i) {
-                Some(l) if hit => *l,
-                Some(l) => {
+        let n = self.goals.len();
+        let logs = cache.logs_at(rotation, n, |logs| {
+            for (l, g) in logs.iter_mut().zip(self.goals.iter()) {
+                if let Pose::Se3 { rotation: gr, .. } = g {
                     *l = log_so3(&mul3_bt(gr, rotation));
-                    *l
                 }
-                None => log_so3(&mul3_bt(gr, rotation)),
+            }
+        });
+        for ((slot, g), w) in out.iter_mut().zip(self.goals.iter()).zip(logs) {
+            let Pose::Se3 { position: gp, .. } = g else {
+                return Err(PoseError::SpaceMismatch);
             };
             for k in 0..3 {
                 slot[k] = gp[k] - position[k];
                 slot[3 + k] = w[k];
             }
         }
-        cache.rotation = Some(*rotation);
-        cache.goals = self.goals.len();
-        Ok(self.goals.len())
+        Ok(n)
     }
 
     /// The task-space differences from `robot` to every goal, written into
@@ -483,24 +499,72 @@ impl<R: Real> GoalSet<R> {
     }
 }
 
-/// The SE(3) log maps of the last `GoalSet::deltas_from_cached` call and
-/// the orientation they were computed at. Crate-private: it is only valid
-/// with the one goal set it was filled from, which forward projection
-/// guarantees.
+/// SE(3) log maps kept by `GoalSet::deltas_from_cached`, each set with the
+/// orientation it was computed at: the first set it was asked for (a
+/// selection's rollouts all start there) and the latest one (a translation
+/// keeps the orientation bit for bit). Crate-private: it is only valid with
+/// the one goal set it was filled from, which forward projection guarantees.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DeltaCache<R: Real> {
-    rotation: Option<Matrix3<R>>,
+    first: Option<LogSet<R>>,
+    latest: Option<LogSet<R>>,
+}
+
+/// The log maps to each goal from one orientation.
+#[derive(Debug, Clone, Copy)]
+struct LogSet<R: Real> {
+    rotation: Matrix3<R>,
     goals: usize,
     logs: [Vector3<R>; MAX_GOALS],
+}
+
+impl<R: Real> LogSet<R> {
+    fn matches(&self, rotation: &Matrix3<R>, goals: usize) -> bool {
+        self.goals == goals && same_bits(&self.rotation, rotation)
+    }
 }
 
 impl<R: Real> Default for DeltaCache<R> {
     fn default() -> Self {
         Self {
-            rotation: None,
-            goals: 0,
-            logs: [Vector3::zeros(); MAX_GOALS],
+            first: None,
+            latest: None,
         }
+    }
+}
+
+impl<R: Real> DeltaCache<R> {
+    /// The log maps at `rotation` for `goals` goals: kept ones when either
+    /// set was computed there, otherwise `compute`d into the latest set.
+    fn logs_at(
+        &mut self,
+        rotation: &Matrix3<R>,
+        goals: usize,
+        compute: impl FnOnce(&mut [Vector3<R>; MAX_GOALS]),
+    ) -> &[Vector3<R>] {
+        let n = goals.min(MAX_GOALS);
+        let first_hit = self
+            .first
+            .as_ref()
+            .is_some_and(|f| f.matches(rotation, goals));
+        let latest_hit = self
+            .latest
+            .as_ref()
+            .is_some_and(|l| l.matches(rotation, goals));
+        if !first_hit && !latest_hit {
+            let mut set = LogSet {
+                rotation: *rotation,
+                goals,
+                logs: [Vector3::zeros(); MAX_GOALS],
+            };
+            compute(&mut set.logs);
+            if self.first.is_none() {
+                self.first = Some(set);
+            }
+            self.latest = Some(set);
+        }
+        let set = if first_hit { &self.first } else { &self.latest };
+        set.as_ref().and_then(|s| s.logs.get(..n)).unwrap_or(&[])
     }
 }
 
@@ -524,6 +588,12 @@ pub trait Kinematics<R: Real> {
     fn pose(&self, state: &Self::State) -> Pose<R>;
     /// One control period: apply task-space velocity `u` for `dt` seconds.
     fn step(&self, state: &Self::State, u: &Command<R>, dt: R) -> Self::State;
+    /// [`step`](Self::step) under a command held for several periods (as
+    /// forward projection holds one), for models that can compute part of
+    /// a step once per command; the same result as `step`.
+    fn step_held(&self, state: &Self::State, held: &HeldCommand<R>) -> Self::State {
+        self.step(state, &held.u, held.dt)
+    }
     /// Whether a state is acceptable input (finite, within limits).
     fn validate(&self, state: &Self::State) -> Result<(), PoseError>;
     /// Whether the model itself is usable ([`Controller::new`] refuses one
@@ -552,6 +622,9 @@ impl<R: Real> Kinematics<R> for PointRobot {
     }
     fn step(&self, state: &Pose<R>, u: &Command<R>, dt: R) -> Pose<R> {
         state.step(u, dt)
+    }
+    fn step_held(&self, state: &Pose<R>, held: &HeldCommand<R>) -> Pose<R> {
+        state.step_held(held)
     }
     fn validate(&self, state: &Pose<R>) -> Result<(), PoseError> {
         if state.space() != self.space {

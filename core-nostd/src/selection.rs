@@ -16,7 +16,7 @@
 //! index among the best wins.
 
 use crate::inference::Evidence;
-use crate::pose::{DeltaCache, Kinematics, norm_n, weigh};
+use crate::pose::{DeltaCache, HeldCommand, Kinematics, norm_n, weigh};
 use crate::sampling::{ProjectionCommands, SplitMix64, sample_command};
 use crate::{
     Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, MAX_MODES, ModeSet, Real,
@@ -282,7 +282,7 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
         let mut x = *self.state;
         let mut p_short = p;
         let mut rollout = Rollout::default();
-        rollout.hold(u_h, self.weights, self.kinematics.space().n_dims());
+        rollout.hold(u_h, self.dt, self.weights, self.kinematics.space().n_dims());
         for s in 1..=long {
             let ok = rollout.step(
                 self.kinematics,
@@ -314,7 +314,7 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
 #[derive(Debug, Clone, Copy)]
 struct Rollout<R: Real> {
     /// `u_h`, as the kinematics integrates it.
-    u: Command<R>,
+    u: HeldCommand<R>,
     /// `u_h` as the evidence sees it (weighted when weights are given).
     seen: Command<R>,
     /// `||seen||` over the space's dimensions.
@@ -328,7 +328,7 @@ struct Rollout<R: Real> {
 impl<R: Real> Default for Rollout<R> {
     fn default() -> Self {
         Self {
-            u: Command::zeros(),
+            u: HeldCommand::new(&Command::zeros(), R::zero()),
             seen: Command::zeros(),
             seen_norm: R::zero(),
             deltas: [Command::zeros(); MAX_GOALS],
@@ -339,8 +339,8 @@ impl<R: Real> Default for Rollout<R> {
 
 impl<R: Real> Rollout<R> {
     /// Starts holding `u` (Algorithm 1, line 5).
-    fn hold(&mut self, u: &Command<R>, weights: Option<&Command<R>>, n_dims: usize) {
-        self.u = *u;
+    fn hold(&mut self, u: &Command<R>, dt: R, weights: Option<&Command<R>>, n_dims: usize) {
+        self.u = HeldCommand::new(u, dt);
         self.seen = match weights {
             Some(w) => weigh(u, w),
             None => *u,
@@ -379,7 +379,7 @@ impl<R: Real> Rollout<R> {
             let ev = Evidence::gather_normed(&self.seen, self.seen_norm, deltas, n_dims);
             *p = inference.update_with(p, &ev, dt);
         }
-        *x = kinematics.step(x, &self.u, dt);
+        *x = kinematics.step_held(x, &self.u);
         true
     }
 }
@@ -618,7 +618,8 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             budget -= 1;
                             if self.step == 0 {
                                 let u = self.rollout_command(ctx, m);
-                                self.rollout.hold(&u, ctx.weights, ctx.modes.n_dims());
+                                self.rollout
+                                    .hold(&u, ctx.dt, ctx.weights, ctx.modes.n_dims());
                             }
                             let h = projection_steps(params);
                             if self.advance(ctx, h, h) {
@@ -657,7 +658,8 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             };
                             let mut u = Command::<R>::zeros();
                             u[k] = sign * params.v_lim;
-                            self.rollout.hold(&u, ctx.weights, ctx.modes.n_dims());
+                            self.rollout
+                                .hold(&u, ctx.dt, ctx.weights, ctx.modes.n_dims());
                         }
                         if self.advance(ctx, params.horizon_steps, params.heuristic_long_steps) {
                             if let Some(d) = self.per_dim.get_mut(k) {
