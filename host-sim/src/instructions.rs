@@ -81,8 +81,10 @@ impl Case {
     }
 }
 
-/// Sets the case up, then runs it once inside [`measure`].
-pub fn run(case: Case) -> Result<()> {
+/// Sets the case up, then runs it inside [`measure`]: trial cases run
+/// trials `0..trials` (the baseline's cases run trial 0 alone), selection
+/// cases one selection.
+pub fn run(case: Case, trials: u32) -> Result<()> {
     match case {
         Case::Selection(space, scheme) => {
             let study = PointStudy {
@@ -115,8 +117,14 @@ pub fn run(case: Case) -> Result<()> {
             let study = PointStudy {
                 config: StudyConfig::preset(Preset::Paper),
             };
-            let setup = study.draw(Group::Space(space), 0)?;
-            measure(|| study.run(&setup, c, false).map(|_| ()))
+            let setups = (0..trials)
+                .map(|i| study.draw(Group::Space(space), i))
+                .collect::<Result<Vec<_>>>()?;
+            measure(|| {
+                setups
+                    .iter()
+                    .try_for_each(|t| study.run(t, c, false).map(|_| ()))
+            })
         }
         Case::ArmTrial(task, c) => {
             let study = ArmStudy::mico(ArmConfig::default());
@@ -124,8 +132,14 @@ pub fn run(case: Case) -> Result<()> {
                 .groups()
                 .get(task)
                 .ok_or_else(|| anyhow!("no arm task {task}"))?;
-            let setup = study.draw(group, 0)?;
-            measure(|| study.run(&setup, c, false).map(|_| ()))
+            let setups = (0..trials)
+                .map(|i| study.draw(group, i))
+                .collect::<Result<Vec<_>>>()?;
+            measure(|| {
+                setups
+                    .iter()
+                    .try_for_each(|t| study.run(t, c, false).map(|_| ()))
+            })
         }
     }
 }

@@ -26,4 +26,5 @@ pub mod plot;
 pub mod point;
 pub mod report;
 pub mod stats;
+pub mod sweep;
 pub mod user;

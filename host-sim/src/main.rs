@@ -35,6 +35,10 @@ enum Command {
     Fk(commands::fk::Args),
     /// Measure trials per second for each group and condition of both studies.
     Bench(commands::bench::Args),
+    /// Run a factorial sweep of config values (whole, or one shard of it).
+    Sweep(commands::sweep::Args),
+    /// Merge the shard directories of one sweep into its outputs.
+    Merge(commands::sweep::MergeArgs),
     /// Run one case of the deterministic instruction-count benchmark (see scripts/instructions).
     Instructions(commands::instructions::Args),
     /// Print a configuration.
@@ -76,6 +80,8 @@ fn run() -> Result<()> {
         Command::Arm(a) => commands::arm::run(a, quiet),
         Command::Fk(a) => commands::fk::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Sweep(a) => commands::sweep::run(a, quiet),
+        Command::Merge(a) => commands::sweep::merge(a),
         Command::Instructions(a) => commands::instructions::run(a),
         Command::Config(a) => commands::config::run(a),
     }

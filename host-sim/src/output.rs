@@ -194,14 +194,26 @@ pub fn check_writable(dir: &Path) -> Result<()> {
 /// (time to goal empty when not reached). Numbers are written as the
 /// shortest text that reads back to the same bits.
 pub fn records_csv(layout: &Layout, records: &[&Record]) -> Result<Vec<u8>> {
+    let rows: Vec<(Vec<String>, &Record)> = records.iter().map(|r| (Vec::new(), *r)).collect();
+    records_csv_with(layout, &[], &rows)
+}
+
+/// [`records_csv`] with leading columns of its own before each record's
+/// (a sweep's cell and factor values).
+pub fn records_csv_with(
+    layout: &Layout,
+    lead_header: &[String],
+    rows: &[(Vec<String>, &Record)],
+) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec![
+    let mut header: Vec<&str> = lead_header.iter().map(String::as_str).collect();
+    header.extend([
         layout.group_column,
         "trial",
         "scheme",
         "inference",
         "n_goals",
-    ];
+    ]);
     header.extend(layout.descriptor_columns);
     header.extend([
         "steps",
@@ -215,15 +227,16 @@ pub fn records_csv(layout: &Layout, records: &[&Record]) -> Result<Vec<u8>> {
     ]);
     w.write_record(&header)?;
     let num = |x: f64| ryu::Buffer::new().format(x).to_string();
-    for r in records {
+    for (lead, r) in rows {
         let o = &r.outcome;
-        let mut row = vec![
+        let mut row = lead.clone();
+        row.extend([
             r.group.name().to_string(),
             r.trial.to_string(),
             r.condition.name().to_string(),
             r.info.inference.to_string(),
             r.info.n_goals.to_string(),
-        ];
+        ]);
         row.extend(r.info.columns.iter().cloned());
         row.extend([
             o.steps.to_string(),

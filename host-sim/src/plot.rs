@@ -255,6 +255,8 @@ pub struct Figure {
     pub caption: String,
     /// y axis label.
     pub y_label: &'static str,
+    /// Bottom of the y axis (`None`: a little below zero).
+    pub y_min: Option<f64>,
     /// Top of the y axis.
     pub y_max: f64,
     /// Boxes or bars.
@@ -281,7 +283,10 @@ where
         .x_label_area_size(40)
         .y_label_area_size(56)
         // Two spare slots on the right keep the legend off the data.
-        .build_cartesian_2d(-0.5f64..(n + 1.5), (-0.1 * fig.y_max)..top)
+        .build_cartesian_2d(
+            -0.5f64..(n + 1.5),
+            fig.y_min.map_or(-0.1 * fig.y_max, |m| m * 1.12)..top,
+        )
         .map_err(e)?;
     chart
         .configure_mesh()
@@ -299,7 +304,8 @@ where
                 group.label.clone(),
                 (
                     centre - 0.3 * group.boxes.len() as f64 / 2.0,
-                    -0.04 * fig.y_max,
+                    // Under the axis' zero, or at the foot of a signed axis.
+                    fig.y_min.map_or(-0.04 * fig.y_max, |m| m * 1.08),
                 ),
                 ("sans-serif", 16).into_font(),
             )))
@@ -466,6 +472,7 @@ pub fn study_figures(
             stem: stem.to_string(),
             caption: m.title().to_string(),
             y_label: "fraction of trial",
+            y_min: None,
             y_max: 1.0,
             kind: Kind::Boxes,
             groups: boxes(m, &assisted),
@@ -478,6 +485,7 @@ pub fn study_figures(
         stem: layout.time_figure.to_string(),
         caption: Metric::TimeToGoal.title().to_string(),
         y_label: "seconds",
+        y_min: None,
         y_max: duration,
         kind: Kind::Boxes,
         groups: boxes(Metric::TimeToGoal, conditions),
@@ -486,6 +494,7 @@ pub fn study_figures(
         stem: layout.success_figure.to_string(),
         caption: "Success rate (95 % Wilson interval)".into(),
         y_label: "fraction of trials reaching the goal",
+        y_min: None,
         y_max: 1.0,
         kind: Kind::Bars,
         groups: stats

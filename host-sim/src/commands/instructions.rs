@@ -12,6 +12,9 @@ pub struct Args {
     /// `arm/TASK/CONDITION`).
     #[arg(long, required_unless_present = "list")]
     pub case: Option<String>,
+    /// Trials a trial case runs (0, 1, ...); the baseline uses 1.
+    #[arg(long, default_value_t = 1)]
+    pub trials: u32,
     /// Print every case's name, one a line.
     #[arg(long)]
     pub list: bool,
@@ -28,5 +31,5 @@ pub fn run(a: Args) -> Result<()> {
     let Some(name) = a.case else {
         bail!("--case or --list is needed");
     };
-    run_case(Case::parse(&name)?)
+    run_case(Case::parse(&name)?, a.trials)
 }

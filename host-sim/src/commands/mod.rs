@@ -47,6 +47,7 @@ pub mod fk;
 pub mod golden;
 pub mod instructions;
 pub mod study;
+pub mod sweep;
 pub mod trial;
 
 use crate::analysis::analyse;

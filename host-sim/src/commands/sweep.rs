@@ -1,0 +1,124 @@
+//! `host-sim sweep` and `host-sim merge`: factorial sweeps, whole or in
+//! shards, and the merge of shards into the whole run's outputs.
+
+use crate::config::read_text;
+use crate::output::{check_writable, write_all};
+use crate::sweep::{
+    DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, read_shards, run_units,
+    shard_artifacts,
+};
+use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Flags of `sweep`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// The grid file: `preset`, `spaces`, `trials`, `seed` (all optional)
+    /// and a `[grid]` table of config keys (dotted paths, as `host-sim
+    /// config --print-default` prints them) to lists of values.
+    #[arg(long)]
+    pub grid: PathBuf,
+    /// Trials per space and cell (overrides the grid file's `trials`).
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Study seed (overrides the grid file's `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run shard K of N (1 <= K <= N) and write a shard directory for
+    /// `host-sim merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Also write `trials.csv` (every run of the sweep; it can be large).
+    #[arg(long)]
+    pub trials_csv: bool,
+    /// Refuse grids of more cells than this unless `--yes`.
+    #[arg(long, default_value_t = DEFAULT_MAX_CELLS)]
+    pub max_cells: usize,
+    /// Run a grid of more than `--max-cells` cells.
+    #[arg(long)]
+    pub yes: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory (a shard directory with `--shard`).
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+}
+
+/// Flags of `merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The shard directories (every shard of one sweep, once each).
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Also write `trials.csv`.
+    #[arg(long)]
+    pub trials_csv: bool,
+    /// Output directory.
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+}
+
+/// Runs `sweep`.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    let grid = Grid::parse(&read_text(&a.grid)?, a.trials, a.seed)?;
+    let cells = grid.cells();
+    if cells > a.max_cells && !a.yes {
+        bail!(
+            "the grid has {cells} cells, more than --max-cells {} (pass --yes to run it)",
+            a.max_cells
+        );
+    }
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let pool = super::pool(a.threads)?;
+    check_writable(&a.out)?;
+    let t0 = Instant::now();
+    let (k, n) = shard.unwrap_or((1, 1));
+    let units = grid.shard_units(k, n);
+    let records = pool.install(|| run_units(&grid, units.clone(), quiet))?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let artifacts = match shard {
+        Some((k, n)) => shard_artifacts(&grid, k, n, units.clone(), &records)?,
+        None => outputs(&grid, &records, a.trials_csv)?,
+    };
+    let written = write_all(&a.out, &artifacts)?;
+    let what = match shard {
+        Some((k, n)) => format!(
+            "shard {k}/{n}: units {}..{} of {}",
+            units.start,
+            units.end,
+            grid.units()
+        ),
+        None => format!(
+            "{cells} cells x {} spaces x {} trials",
+            grid.spaces.len(),
+            grid.trials
+        ),
+    };
+    say!(
+        "{what}, {} runs in {seconds:.2} s; wrote {} files to {}",
+        records.len(),
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Runs `merge`.
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let dirs: Vec<&Path> = a.shards.iter().map(PathBuf::as_path).collect();
+    let (grid, records) = read_shards(&dirs)?;
+    check_writable(&a.out)?;
+    let artifacts = outputs(&grid, &records, a.trials_csv)?;
+    let written = write_all(&a.out, &artifacts)?;
+    let (cells, trials) = coverage(&records);
+    say!(
+        "merged {} shards: {cells} cells, {trials} trials ({} runs); wrote {} files to {}",
+        dirs.len(),
+        records.len(),
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}
