@@ -615,14 +615,13 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             if budget == 0 {
                                 return None;
                             }
-                            budget -= 1;
                             if self.step == 0 {
                                 let u = self.rollout_command(ctx, m);
                                 self.rollout
                                     .hold(&u, ctx.dt, ctx.weights, ctx.modes.n_dims());
                             }
                             let h = projection_steps(params);
-                            if self.advance(ctx, h, h) {
+                            if self.advance(ctx, h, h, &mut budget) {
                                 self.total += if scheme == SelectionScheme::Kl {
                                     self.p.kl_bits(&self.p0)
                                 } else {
@@ -649,7 +648,6 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                         if budget == 0 {
                             return None;
                         }
-                        budget -= 1;
                         if self.step == 0 {
                             let sign = if self.outer.is_multiple_of(2) {
                                 R::one()
@@ -661,7 +659,8 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                             self.rollout
                                 .hold(&u, ctx.dt, ctx.weights, ctx.modes.n_dims());
                         }
-                        if self.advance(ctx, params.horizon_steps, params.heuristic_long_steps) {
+                        let (short, long) = (params.horizon_steps, params.heuristic_long_steps);
+                        if self.advance(ctx, short, long, &mut budget) {
                             if let Some(d) = self.per_dim.get_mut(k) {
                                 *d += heuristic_metric(
                                     &self.p_short,
@@ -761,41 +760,46 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
         }
     }
 
-    /// One projection step of the current rollout (Algorithm 1, lines 6-8),
-    /// starting it from `(p0, x0)` when fresh. True when the rollout has
-    /// reached `long` steps (or cannot go on); `p_short` holds the
-    /// distribution after `short` steps.
+    /// Projection steps of the current rollout (Algorithm 1, lines 6-8),
+    /// one from `budget` each, starting it from `(p0, x0)` when fresh. True
+    /// when the rollout has reached `long` steps (or cannot go on); false
+    /// when the budget ran out first. `p_short` holds the distribution after
+    /// `short` steps.
     fn advance<K: Kinematics<R, State = S>>(
         &mut self,
         ctx: &SelectionContext<'_, R, K>,
         short: u16,
         long: u16,
+        budget: &mut u32,
     ) -> bool {
         if self.step == 0 {
             self.p = self.p0;
             self.x = self.x0;
             self.p_short = self.p0;
         }
-        let ok = self.rollout.step(
-            ctx.kinematics,
-            ctx.goals,
-            ctx.inference,
-            ctx.dt,
-            ctx.weights,
-            &mut self.p,
-            &mut self.x,
-        );
-        if !ok {
-            self.step = 0;
-            return true;
-        }
-        self.step += 1;
-        if self.step == short {
-            self.p_short = self.p;
-        }
-        if self.step >= long {
-            self.step = 0;
-            return true;
+        while *budget > 0 {
+            *budget -= 1;
+            let ok = self.rollout.step(
+                ctx.kinematics,
+                ctx.goals,
+                ctx.inference,
+                ctx.dt,
+                ctx.weights,
+                &mut self.p,
+                &mut self.x,
+            );
+            if !ok {
+                self.step = 0;
+                return true;
+            }
+            self.step += 1;
+            if self.step == short {
+                self.p_short = self.p;
+            }
+            if self.step >= long {
+                self.step = 0;
+                return true;
+            }
         }
         false
     }
