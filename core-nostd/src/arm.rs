@@ -121,6 +121,11 @@ fn deg<R: Real>(x: f64) -> R {
     R::lit(x * core::f64::consts::PI / 180.0)
 }
 
+/// Kinova's wrist offset ratio `sin(aa) / sin(2 aa)` at `aa = 30` deg, as
+/// libm computes it in f64 (a test checks the bits): a constant, so that an
+/// f32 firmware need not link the f64 sine and its argument reduction.
+const MICO_WRIST_RATIO_BITS: u64 = 0x3fe2_79a7_4590_331c;
+
 /// The Kinova MICO (6 DoF, 60 degree wrist) from the manufacturer's driver,
 /// with SPEC §7's limits and a damping of 0.05 m. Joint angles are the
 /// driver's (J2 in [50, 310] deg, J3 in [35, 325] deg).
@@ -137,8 +142,7 @@ fn deg<R: Real>(x: f64) -> R {
 /// ```
 pub fn mico<R: Real>() -> Arm<R, 6> {
     let (d1, d2, d3, d4, d5, d6, e2) = (0.2755, 0.2900, 0.1233, 0.0741, 0.0741, 0.1600, 0.0070);
-    let aa = 30.0f64.to_radians();
-    let ratio = libm::sin(aa) / libm::sin(2.0 * aa);
+    let ratio = f64::from_bits(MICO_WRIST_RATIO_BITS);
     let d4b = d3 + ratio * d4;
     let d5b = ratio * (d4 + d5);
     let d6b = ratio * d5 + d6;
@@ -444,6 +448,13 @@ impl<R: Real, const N: usize> Kinematics<R> for Arm<R, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrist_ratio_constant_is_libms_value() {
+        let aa = 30.0f64.to_radians();
+        let ratio = libm::sin(aa) / libm::sin(2.0 * aa);
+        assert_eq!(MICO_WRIST_RATIO_BITS, ratio.to_bits());
+    }
 
     fn q(d: [f64; 6]) -> Joints<f64, 6> {
         Joints::from_column_slice(&d.map(f64::to_radians))

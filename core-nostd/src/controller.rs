@@ -368,7 +368,8 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
     /// Advances a running selection by this tick's budget; the chosen mode
     /// when it completes.
     fn run_selection(&mut self) -> Option<usize> {
-        let mut job = self.job.take()?;
+        // The job runs where it is kept: no copy of it on the stack.
+        let job = self.job.as_mut()?;
         let ctx = SelectionContext {
             kinematics: &self.kinematics,
             goals: &self.goals,
@@ -384,8 +385,8 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             b => b,
         };
         let done = job.run(&ctx, budget);
-        if done.is_none() {
-            self.job = Some(job);
+        if done.is_some() {
+            self.job = None;
         }
         done.map(|c| c.mode)
     }

@@ -75,21 +75,26 @@ impl<R: Real> Evidence<R> {
         deltas: &[Command<R>],
         n_dims: usize,
     ) -> Self {
-        // The dimension count as a constant lets every per-goal loop unroll;
-        // the arithmetic and its order are those of `norm_n` and `dot_n`.
-        match n_dims {
-            0 => Self::gather_fixed::<0>(u_h, u_norm, deltas),
-            1 => Self::gather_fixed::<1>(u_h, u_norm, deltas),
-            2 => Self::gather_fixed::<2>(u_h, u_norm, deltas),
-            3 => Self::gather_fixed::<3>(u_h, u_norm, deltas),
-            4 => Self::gather_fixed::<4>(u_h, u_norm, deltas),
-            5 => Self::gather_fixed::<5>(u_h, u_norm, deltas),
-            _ => Self::gather_fixed::<MAX_DIMS>(u_h, u_norm, deltas),
+        // The spaces' dimension counts as constants let the per-goal loops
+        // unroll (0: any other count, at run time); the arithmetic and its
+        // order are those of `norm_n` and `dot_n` either way.
+        let n = n_dims.min(MAX_DIMS);
+        match n {
+            2 => Self::gather_fixed::<2>(u_h, u_norm, deltas, n),
+            3 => Self::gather_fixed::<3>(u_h, u_norm, deltas, n),
+            6 => Self::gather_fixed::<6>(u_h, u_norm, deltas, n),
+            _ => Self::gather_fixed::<0>(u_h, u_norm, deltas, n),
         }
     }
 
     #[inline(always)]
-    fn gather_fixed<const N: usize>(u_h: &Command<R>, u_norm: R, deltas: &[Command<R>]) -> Self {
+    fn gather_fixed<const N: usize>(
+        u_h: &Command<R>,
+        u_norm: R,
+        deltas: &[Command<R>],
+        n: usize,
+    ) -> Self {
+        let n = if N == 0 { n } else { N };
         let moving = u_norm > R::zero();
         let mut cos = [None; MAX_GOALS];
         let mut distance = [R::zero(); MAX_GOALS];
@@ -99,7 +104,7 @@ impl<R: Real> Evidence<R> {
             let v = delta.as_slice();
             let mut sq = R::zero();
             let mut dot = R::zero();
-            for (&vk, &uk) in v.iter().zip(u).take(N) {
+            for (&vk, &uk) in v.iter().zip(u).take(n) {
                 sq += vk * vk;
                 dot += uk * vk;
             }
