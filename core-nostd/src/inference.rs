@@ -87,7 +87,7 @@ impl<R: Real> Evidence<R> {
         }
     }
 
-    #[inline(always)]
+    #[inline]
     fn gather_fixed<const N: usize>(
         u_h: &Command<R>,
         u_norm: R,

@@ -499,72 +499,44 @@ impl<R: Real> GoalSet<R> {
     }
 }
 
-/// SE(3) log maps kept by `GoalSet::deltas_from_cached`, each set with the
-/// orientation it was computed at: the first set it was asked for (a
-/// selection's rollouts all start there) and the latest one (a translation
-/// keeps the orientation bit for bit). Crate-private: it is only valid with
-/// the one goal set it was filled from, which forward projection guarantees.
+/// The SE(3) log maps of the last `GoalSet::deltas_from_cached` call and
+/// the orientation they were computed at (a translation keeps the
+/// orientation bit for bit, so a translational rollout computes them once).
+/// Crate-private: it is only valid with the one goal set it was filled
+/// from, which forward projection guarantees.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DeltaCache<R: Real> {
-    first: Option<LogSet<R>>,
-    latest: Option<LogSet<R>>,
-}
-
-/// The log maps to each goal from one orientation.
-#[derive(Debug, Clone, Copy)]
-struct LogSet<R: Real> {
-    rotation: Matrix3<R>,
+    rotation: Option<Matrix3<R>>,
     goals: usize,
     logs: [Vector3<R>; MAX_GOALS],
-}
-
-impl<R: Real> LogSet<R> {
-    fn matches(&self, rotation: &Matrix3<R>, goals: usize) -> bool {
-        self.goals == goals && same_bits(&self.rotation, rotation)
-    }
 }
 
 impl<R: Real> Default for DeltaCache<R> {
     fn default() -> Self {
         Self {
-            first: None,
-            latest: None,
+            rotation: None,
+            goals: 0,
+            logs: [Vector3::zeros(); MAX_GOALS],
         }
     }
 }
 
 impl<R: Real> DeltaCache<R> {
-    /// The log maps at `rotation` for `goals` goals: kept ones when either
-    /// set was computed there, otherwise `compute`d into the latest set.
+    /// The log maps at `rotation` for `goals` goals: the kept ones when they
+    /// were computed there, otherwise `compute`d (and kept).
     fn logs_at(
         &mut self,
         rotation: &Matrix3<R>,
         goals: usize,
         compute: impl FnOnce(&mut [Vector3<R>; MAX_GOALS]),
     ) -> &[Vector3<R>] {
-        let n = goals.min(MAX_GOALS);
-        let first_hit = self
-            .first
-            .as_ref()
-            .is_some_and(|f| f.matches(rotation, goals));
-        let latest_hit = self
-            .latest
-            .as_ref()
-            .is_some_and(|l| l.matches(rotation, goals));
-        if !first_hit && !latest_hit {
-            let mut set = LogSet {
-                rotation: *rotation,
-                goals,
-                logs: [Vector3::zeros(); MAX_GOALS],
-            };
-            compute(&mut set.logs);
-            if self.first.is_none() {
-                self.first = Some(set);
-            }
-            self.latest = Some(set);
+        let hit = self.goals == goals && self.rotation.is_some_and(|c| same_bits(&c, rotation));
+        if !hit {
+            compute(&mut self.logs);
+            self.rotation = Some(*rotation);
+            self.goals = goals;
         }
-        let set = if first_hit { &self.first } else { &self.latest };
-        set.as_ref().and_then(|s| s.logs.get(..n)).unwrap_or(&[])
+        self.logs.get(..goals.min(MAX_GOALS)).unwrap_or(&[])
     }
 }
 
