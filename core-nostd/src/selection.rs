@@ -309,8 +309,8 @@ impl<R: Real, K: Kinematics<R>> Projection<'_, R, K> {
 
 /// What one rollout of forward projection works with: the command it holds
 /// (constant over the horizon, so what the evidence sees of it and its norm
-/// are computed once), the goals' differences of the current step, and the
-/// SE(3) log maps kept while the orientation does not change.
+/// are computed once) and the SE(3) log maps kept while the orientation does
+/// not change.
 #[derive(Debug, Clone, Copy)]
 struct Rollout<R: Real> {
     /// `u_h`, as the kinematics integrates it.
@@ -319,9 +319,6 @@ struct Rollout<R: Real> {
     seen: Command<R>,
     /// `||seen||` over the space's dimensions.
     seen_norm: R,
-    /// The task-space differences to each goal (only the first `n_k`
-    /// components are ever written; the rest stay zero).
-    deltas: [Command<R>; MAX_GOALS],
     cache: DeltaCache<R>,
 }
 
@@ -331,7 +328,6 @@ impl<R: Real> Default for Rollout<R> {
             u: HeldCommand::new(&Command::zeros(), R::zero()),
             seen: Command::zeros(),
             seen_norm: R::zero(),
-            deltas: [Command::zeros(); MAX_GOALS],
             cache: DeltaCache::default(),
         }
     }
@@ -364,12 +360,15 @@ impl<R: Real> Rollout<R> {
         p: &mut GoalDistribution<R>,
         x: &mut K::State,
     ) -> bool {
+        // Only the first `n_k` components of each difference are written;
+        // the rest stay zero.
+        let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
         let pose = kinematics.pose(x);
-        let Ok(n) = goals.deltas_from_cached(&pose, &mut self.cache, &mut self.deltas) else {
+        let Ok(n) = goals.deltas_from_cached(&pose, &mut self.cache, &mut deltas) else {
             return false;
         };
         let n_dims = kinematics.space().n_dims();
-        let deltas = self.deltas.get_mut(..n).unwrap_or(&mut []);
+        let deltas = deltas.get_mut(..n).unwrap_or(&mut []);
         if let Some(w) = weights {
             for d in deltas.iter_mut() {
                 *d = weigh(d, w);
