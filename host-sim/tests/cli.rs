@@ -348,3 +348,160 @@ fn reproducers_of_the_reliability_report_exit_2_with_one_line() {
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+fn grid(name: &str, text: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("host-sim-cli-{}-{name}.toml", std::process::id()));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const SMALL_GRID: &str = r#"
+spaces = ["r2", "se3"]
+trials = 5
+[grid]
+"controller.selection.horizon_steps" = [5, 10]
+"inference.dnf.lambda" = [1.0, 10.0]
+"#;
+
+#[test]
+fn a_sweep_run_whole_and_as_three_merged_shards_writes_the_same_files() {
+    let g = grid("sweep", SMALL_GRID);
+    let whole = tmp("sweep-whole");
+    let o = bin()
+        .args([
+            "--quiet",
+            "sweep",
+            "--trials-csv",
+            "--threads",
+            "2",
+            "--grid",
+        ])
+        .arg(&g)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut shards = Vec::new();
+    for k in 1..=3 {
+        let d = tmp(&format!("sweep-shard{k}"));
+        let o = bin()
+            .args([
+                "--quiet",
+                "sweep",
+                "--threads",
+                "1",
+                "--shard",
+                &format!("{k}/3"),
+                "--grid",
+            ])
+            .arg(&g)
+            .arg("--out")
+            .arg(&d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        shards.push(d);
+    }
+    let merged = tmp("sweep-merged");
+    let o = bin()
+        .args(["merge", "--trials-csv"])
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 4 cells x 2 spaces x 5 trials.
+    let line = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        line.contains("merged 3 shards: 4 cells, 40 trials"),
+        "{line}"
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&whole)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "cells.csv",
+            "sweep.json",
+            "sweep_effects.png",
+            "sweep_effects.svg",
+            "sweep_report.md",
+            "trials.csv"
+        ]
+    );
+    for n in &names {
+        let a = std::fs::read(whole.join(n)).unwrap();
+        let b = std::fs::read(merged.join(n)).unwrap();
+        assert!(a == b, "{n} differs between the whole run and the merge");
+    }
+    // cells.csv: header + 4 cells x 2 spaces x 5 conditions x 6 metrics.
+    let cells = std::fs::read_to_string(whole.join("cells.csv")).unwrap();
+    assert_eq!(cells.lines().count(), 1 + 4 * 2 * 5 * 6);
+    // trials.csv: header + 40 trials x 5 conditions.
+    let trials = std::fs::read_to_string(whole.join("trials.csv")).unwrap();
+    assert_eq!(trials.lines().count(), 1 + 40 * 5);
+    // Shards of another sweep (another seed) do not merge with these.
+    let other = tmp("sweep-other");
+    let o = bin()
+        .args([
+            "--quiet", "sweep", "--seed", "9", "--shard", "3/3", "--grid",
+        ])
+        .arg(&g)
+        .arg("--out")
+        .arg(&other)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let bad = tmp("sweep-bad-merge");
+    let o = bin()
+        .args(["merge"])
+        .args([&shards[0], &shards[1], &other])
+        .arg("--out")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("different sweeps"));
+    assert!(!bad.exists());
+}
+
+#[test]
+fn bad_grids_get_one_line_and_write_nothing() {
+    let cases = [
+        (
+            "[grid]\n\"controller.nope\" = [1]\n",
+            "not a configuration key",
+        ),
+        ("[grid]\n\"inference.dnf.lambda\" = []\n", "empty list"),
+        (
+            "[grid]\n\"inference.dnf.lambda\" = [1,2,3,4,5,6,7,8,9]\n\"controller.selection.horizon_steps\" = [1,2,3,4,5,6,7,8]\n",
+            "more than --max-cells 64",
+        ),
+        (
+            "[grid]\n\"controller.selection.horizon_steps\" = [0]\n",
+            "grid cell 0",
+        ),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let g = grid(&format!("bad{i}"), text);
+        let out = tmp(&format!("sweep-bad{i}"));
+        let o = bin()
+            .args(["sweep", "--grid"])
+            .arg(&g)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{err}");
+        assert!(!out.exists());
+    }
+}
