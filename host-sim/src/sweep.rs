@@ -59,6 +59,9 @@ pub struct Factor {
 pub struct Grid {
     /// The preset every cell starts from.
     pub preset: Preset,
+    /// Keys over the preset for every cell (`--config`), before the
+    /// factors.
+    pub base: Option<toml::Table>,
     /// Spaces every cell runs.
     pub spaces: Vec<SpaceName>,
     /// Trials per space and cell.
@@ -80,14 +83,29 @@ pub fn level_text(v: &toml::Value) -> String {
 
 impl Grid {
     /// Parses a grid file; `trials` and `seed` (the command line's) win over
-    /// the file's. Every cell's configuration is built and validated here,
-    /// so a bad key or value fails before anything runs.
-    pub fn parse(text: &str, trials: Option<u32>, seed: Option<u64>) -> Result<Grid> {
+    /// the file's, which win over `base`'s (a config file's keys over the
+    /// preset, for every cell). Every cell's configuration is built and
+    /// validated here, so a bad key or value fails before anything runs.
+    pub fn parse(
+        text: &str,
+        base: Option<toml::Table>,
+        trials: Option<u32>,
+        seed: Option<u64>,
+    ) -> Result<Grid> {
         let file: GridFile = toml::from_str(text)
             .map_err(|e| anyhow!("{}", crate::config::one_line(&e.to_string())))?;
         let preset = file.preset.unwrap_or(Preset::Paper);
-        let base = StudyConfig::preset(preset);
-        let base_table = toml::Table::try_from(&base).map_err(|e| anyhow!("{e}"))?;
+        if base.as_ref().is_some_and(|b| b.contains_key("preset")) {
+            bail!("--config: set `preset` in the grid file, not in the base configuration");
+        }
+        let start = StudyConfig::preset(preset);
+        let base_config = match &base {
+            Some(t) => crate::config::overlay(&start, t.clone())
+                .and_then(|c: StudyConfig| c.validate().map(|()| c))
+                .context("--config")?,
+            None => start,
+        };
+        let base_table = toml::Table::try_from(&base_config).map_err(|e| anyhow!("{e}"))?;
         if file.grid.is_empty() {
             bail!("[grid] names no factor");
         }
@@ -113,9 +131,10 @@ impl Grid {
         }
         let grid = Grid {
             preset,
-            spaces: file.spaces.unwrap_or_else(|| base.spaces.clone()),
-            trials: trials.or(file.trials).unwrap_or(base.trials),
-            seed: seed.or(file.seed).unwrap_or(base.seed),
+            spaces: file.spaces.unwrap_or_else(|| base_config.spaces.clone()),
+            trials: trials.or(file.trials).unwrap_or(base_config.trials),
+            seed: seed.or(file.seed).unwrap_or(base_config.seed),
+            base,
             factors,
         };
         if grid.spaces.is_empty() {
@@ -144,6 +163,26 @@ impl Grid {
         out
     }
 
+    /// The leading columns of a cell's rows: `cell` and each factor's
+    /// value (see [`Grid::header`]).
+    pub fn columns(&self, cell: usize) -> Vec<String> {
+        let mut out = vec![cell.to_string()];
+        out.extend(
+            self.factors
+                .iter()
+                .zip(self.levels(cell))
+                .map(|(f, l)| level_text(&f.values[l])),
+        );
+        out
+    }
+
+    /// The names of [`Grid::columns`]: `cell` and the factors' keys.
+    pub fn header(&self) -> Vec<String> {
+        let mut out = vec!["cell".to_string()];
+        out.extend(self.factors.iter().map(|f| f.key.clone()));
+        out
+    }
+
     /// `key = value` of every factor in `cell`.
     pub fn describe(&self, cell: usize) -> String {
         self.factors
@@ -154,10 +193,13 @@ impl Grid {
             .join(", ")
     }
 
-    /// The configuration of `cell`: the preset with the sweep's seed, trials
-    /// and spaces, and the cell's values over it.
+    /// The configuration of `cell`: the preset, the base keys, the sweep's
+    /// seed, trials and spaces, and the cell's values over them.
     pub fn config(&self, cell: usize) -> Result<StudyConfig> {
         let mut base = StudyConfig::preset(self.preset);
+        if let Some(t) = &self.base {
+            base = crate::config::overlay(&base, t.clone())?;
+        }
         base.seed = self.seed;
         base.trials = self.trials;
         base.spaces = self.spaces.clone();
@@ -622,24 +664,13 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
         artifacts.push(Artifact { name, bytes });
     }
     if trials_csv {
-        let mut header: Vec<String> = vec!["cell".into()];
-        header.extend(grid.factors.iter().map(|f| f.key.clone()));
         let rows: Vec<(Vec<String>, &Record)> = records
             .iter()
-            .map(|r| {
-                let mut lead = vec![r.cell.to_string()];
-                lead.extend(
-                    grid.factors
-                        .iter()
-                        .zip(grid.levels(r.cell))
-                        .map(|(f, l)| level_text(&f.values[l])),
-                );
-                (lead, &r.record)
-            })
+            .map(|r| (grid.columns(r.cell), &r.record))
             .collect();
         artifacts.push(Artifact {
             name: "trials.csv".into(),
-            bytes: records_csv_with(&POINT_LAYOUT, &header, &rows)?,
+            bytes: records_csv_with(&POINT_LAYOUT, &grid.header(), &rows)?,
         });
     }
     Ok(artifacts)
@@ -652,8 +683,7 @@ fn cells_csv(
     conditions: &[Condition],
 ) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<String> = vec!["cell".into()];
-    header.extend(grid.factors.iter().map(|f| f.key.clone()));
+    let mut header = grid.header();
     header.extend(
         [
             "space",
@@ -695,13 +725,7 @@ fn cells_csv(
                     };
                     (median, m.paired_of(c).map_or(f64::NAN, |p| p.p))
                 };
-                let mut row = vec![cs.cell.to_string()];
-                row.extend(
-                    grid.factors
-                        .iter()
-                        .zip(grid.levels(cs.cell))
-                        .map(|(f, l)| level_text(&f.values[l])),
-                );
+                let mut row = grid.columns(cs.cell);
                 row.extend([
                     g.group.name().to_string(),
                     c.name().to_string(),
@@ -978,7 +1002,7 @@ trials = 6
 
     #[test]
     fn cells_are_the_product_in_mixed_radix_order() {
-        let g = Grid::parse(GRID, None, None).unwrap();
+        let g = Grid::parse(GRID, None, None, None).unwrap();
         assert_eq!(g.cells(), 6);
         // Keys sort: controller... first, so inference.dnf.lambda is fastest.
         assert_eq!(g.levels(0), vec![0, 0]);
@@ -992,7 +1016,7 @@ trials = 6
 
     #[test]
     fn shards_partition_the_units() {
-        let g = Grid::parse(GRID, None, None).unwrap();
+        let g = Grid::parse(GRID, None, None, None).unwrap();
         assert_eq!(g.units(), 36);
         let ranges: Vec<_> = (1..=5).map(|k| g.shard_units(k, 5)).collect();
         assert_eq!(ranges[0].start, 0);
@@ -1004,7 +1028,7 @@ trials = 6
 
     #[test]
     fn bad_grids_are_refused_with_the_reason() {
-        let err = |t: &str| format!("{:#}", Grid::parse(t, None, None).unwrap_err());
+        let err = |t: &str| format!("{:#}", Grid::parse(t, None, None, None).unwrap_err());
         assert!(err("[grid]\n\"controller.nope\" = [1]\n").contains("not a configuration key"));
         assert!(err("[grid]\n\"inference.dnf.lambda\" = []\n").contains("empty list"));
         assert!(err("[grid]\n\"inference.dnf.lambda\" = 3\n").contains("list of values"));
@@ -1027,7 +1051,7 @@ trials = 6
 
     #[test]
     fn sharded_and_merged_records_equal_the_whole_run() {
-        let g = Grid::parse(GRID, Some(3), None).unwrap();
+        let g = Grid::parse(GRID, None, Some(3), None).unwrap();
         let whole = run_units(&g, 0..g.units(), true).unwrap();
         let dir = std::env::temp_dir().join(format!("sweep-test-{}", std::process::id()));
         let mut dirs = Vec::new();

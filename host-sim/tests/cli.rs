@@ -505,3 +505,42 @@ fn bad_grids_get_one_line_and_write_nothing() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_sweep_starts_every_cell_from_its_base_config() {
+    let g = grid(
+        "sweep-base",
+        "spaces = [\"r2\"]\ntrials = 3\n[grid]\n\"inference.dnf.lambda\" = [1.0, 2.0]\n",
+    );
+    let base = grid(
+        "sweep-base-config",
+        "[world.user]\nkind = \"deadband\"\ndeadband = 0.01\nspeed = 0.2\n",
+    );
+    let out = tmp("sweep-base");
+    let o = bin()
+        .args(["--quiet", "sweep", "--grid"])
+        .arg(&g)
+        .arg("--config")
+        .arg(&base)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(doc["grid"]["base"]["world"]["user"]["kind"], "deadband");
+    // A base that names a preset is refused: the grid file names it.
+    let bad = grid("sweep-base-bad", "preset = \"paper\"\n");
+    let o = bin()
+        .args(["sweep", "--grid"])
+        .arg(&g)
+        .arg("--config")
+        .arg(&bad)
+        .arg("--out")
+        .arg(tmp("sweep-base-bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("set `preset` in the grid file"));
+}

@@ -1,13 +1,13 @@
 //! `host-sim sweep` and `host-sim merge`: factorial sweeps, whole or in
 //! shards, and the merge of shards into the whole run's outputs.
 
-use crate::config::read_text;
+use crate::config::{parse_table, read_text};
 use crate::output::{check_writable, write_all};
 use crate::sweep::{
     DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, read_shards, run_units,
     shard_artifacts,
 };
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -19,12 +19,10 @@ pub struct Args {
     /// config --print-default` prints them) to lists of values.
     #[arg(long)]
     pub grid: PathBuf,
-    /// Trials per space and cell (overrides the grid file's `trials`).
-    #[arg(long)]
-    pub trials: Option<u32>,
-    /// Study seed (overrides the grid file's `seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Trials per space and cell, seed (both over the grid file's), threads,
+    /// and a config file whose keys every cell starts from.
+    #[command(flatten)]
+    pub run: super::RunArgs,
     /// Run shard K of N (1 <= K <= N) and write a shard directory for
     /// `host-sim merge`.
     #[arg(long)]
@@ -38,9 +36,6 @@ pub struct Args {
     /// Run a grid of more than `--max-cells` cells.
     #[arg(long)]
     pub yes: bool,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
     /// Output directory (a shard directory with `--shard`).
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
@@ -62,7 +57,12 @@ pub struct MergeArgs {
 
 /// Runs `sweep`.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
-    let grid = Grid::parse(&read_text(&a.grid)?, a.trials, a.seed)?;
+    let base = match &a.run.config {
+        Some(p) => Some(parse_table(&read_text(p)?).context("--config")?),
+        None => None,
+    };
+    let grid = Grid::parse(&read_text(&a.grid)?, base, a.run.trials, a.run.seed)
+        .with_context(|| format!("grid {}", a.grid.display()))?;
     let cells = grid.cells();
     if cells > a.max_cells && !a.yes {
         bail!(
@@ -71,7 +71,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         );
     }
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
-    let pool = super::pool(a.threads)?;
+    let pool = super::pool(a.run.threads)?;
     check_writable(&a.out)?;
     let t0 = Instant::now();
     let (k, n) = shard.unwrap_or((1, 1));
