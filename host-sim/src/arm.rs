@@ -5,9 +5,9 @@
 
 pub use crate::catalog::Task;
 use crate::catalog::{Condition, Group};
-use crate::config::{overlay, parse_table, ramp_for, read_text, validate_schemes};
+use crate::config::{Precision, overlay, parse_table, ramp_for, read_text, validate_schemes};
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, StopRule, run_episode};
+use crate::episode::{Episode, Outcome, StopRule, narrow_episode, run_episode};
 use crate::report::{self, Layout};
 use crate::user::{SimulatedUser, UserModel};
 use anyhow::{Context, Result, anyhow, bail};
@@ -82,6 +82,9 @@ pub struct ArmConfig {
     pub min_separation: f64,
     /// When a trial ends early.
     pub stop: StopRule,
+    /// The controller's arithmetic.
+    #[serde(default)]
+    pub precision: Precision,
     /// Projection and tie parameters.
     pub selection: SelectionParams<f64>,
     /// The autonomy.
@@ -121,6 +124,7 @@ impl Default for ArmConfig {
                 max_y: -0.1,
             },
             min_separation: 0.1,
+            precision: Precision::F64,
             stop: StopRule::Norms {
                 translation: 0.02,
                 rotation: 0.1,
@@ -398,7 +402,19 @@ impl Study for ArmStudy {
 
     fn run(&self, t: &ArmTrial, condition: Condition, record: bool) -> Result<Outcome> {
         let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
-        run_episode(&self.episode(t, condition)?, &mut user, record, |_| {})
+        let ep = self.episode(t, condition)?;
+        match self.config.precision {
+            Precision::F64 => run_episode(&ep, &mut user, record, |_| {}),
+            Precision::F32 => {
+                let start: Joints<f32, 6> = t.start.map(|x| x as f32);
+                let ep32 = narrow_episode::<f32, _, _>(&ep, mico::<f32>(), start)?;
+                // Times in the protocol's seconds, not in f32's 0.1.
+                run_episode(&ep32, &mut user, record, |_| {}).map(|o| Outcome {
+                    dt: ep.config.dt,
+                    ..o
+                })
+            }
+        }
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {

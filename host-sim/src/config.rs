@@ -23,6 +23,20 @@ pub enum Preset {
     AuthorsCode,
 }
 
+/// The controller's arithmetic in a study: `f64` (the default) or `f32`, the
+/// type a Cortex-M4F runs. In `f32` the configuration, goals and start are
+/// rounded to it, and the world integrates in it (the episode loop is
+/// generic over the precision, as for the golden traces).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// Single precision.
+    F32,
+    /// Double precision.
+    #[default]
+    F64,
+}
+
 /// The simulated world of the point-robot study (SPEC §6).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -165,6 +179,9 @@ pub struct StudyConfig {
     pub no_assistance_control: bool,
     /// Draw the initial mode at random (else mode 0).
     pub random_initial_mode: bool,
+    /// The controller's arithmetic.
+    #[serde(default)]
+    pub precision: Precision,
     /// The world.
     pub world: WorldConfig,
     /// The controller.
@@ -212,6 +229,7 @@ impl StudyConfig {
             schemes: SelectionScheme::STUDY.to_vec(),
             no_assistance_control: false,
             random_initial_mode: true,
+            precision: Precision::F64,
             world: WorldConfig {
                 workspace: 0.6,
                 min_goals: 2,

@@ -5,7 +5,7 @@
 //! recorder (generic over the core's precision `R`).
 
 use crate::user::SimulatedUser;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use intent_core::{
     Command, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real, Space,
     TickOutput,
@@ -216,6 +216,32 @@ pub struct TickRecord<'a, R: Real, K: Kinematics<R>> {
 
 fn widen<R: Real>(d: &Command<R>) -> Command<f64> {
     d.map(|x| x.to_f64())
+}
+
+/// Re-types a value through its serialised form (each number rounded to
+/// nearest in the target precision), then re-validates it through the
+/// type's own checks.
+pub fn narrow<A: Serialize, B: serde::de::DeserializeOwned>(x: &A) -> Result<B> {
+    serde_json::from_value(serde_json::to_value(x)?).context("changing precision")
+}
+
+/// The episode in another precision: every number rounded to nearest.
+pub fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + Clone>(
+    ep: &Episode<f64, K64>,
+    kinematics: K,
+    start: K::State,
+) -> Result<Episode<R, K>> {
+    Ok(Episode {
+        kinematics,
+        config: narrow(&ep.config)?,
+        goals: narrow(&ep.goals)?,
+        modes: ep.modes.clone(),
+        initial_mode: ep.initial_mode,
+        start,
+        intended: ep.intended,
+        max_steps: ep.max_steps,
+        stop: ep.stop,
+    })
 }
 
 /// Runs one episode. The user sees the task-space difference to the

@@ -6,23 +6,15 @@ use crate::arm::{ArmConfig, ArmStudy};
 use crate::catalog::{Condition, Group, Task};
 use crate::config::{Preset, StudyConfig};
 use crate::engine::Study;
-use crate::episode::{Episode, run_episode};
+use crate::episode::{Episode, narrow, narrow_episode, run_episode};
 use crate::point::PointStudy;
 use crate::user::SimulatedUser;
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{
     CheckedFrame, TraceEnd, TraceFrame, TraceHeader, TraceRobot, TraceState, TraceTick, crc32,
 };
 use intent_core::{Kinematics, PointRobot, ProjectionCommands, Real, SelectionScheme, Space};
-use serde::{Serialize, de::DeserializeOwned};
-
-/// Re-types a value through its serialised form (each number rounded to
-/// nearest in the target precision), then re-validates it through the
-/// type's own checks.
-fn narrow<A: Serialize, B: DeserializeOwned>(x: &A) -> Result<B> {
-    serde_json::from_value(serde_json::to_value(x)?).context("changing precision")
-}
 
 /// Every scheme a firmware may run.
 const SCHEMES: [SelectionScheme; 6] = SelectionScheme::ALL;
@@ -44,25 +36,6 @@ impl Writer {
             .extend(postcard::to_allocvec_cobs(&checked).map_err(|e| anyhow!("postcard: {e}"))?);
         Ok(())
     }
-}
-
-/// The episode in another precision: every number rounded to nearest.
-fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + Clone>(
-    ep: &Episode<f64, K64>,
-    kinematics: K,
-    start: K::State,
-) -> Result<Episode<R, K>> {
-    Ok(Episode {
-        kinematics,
-        config: narrow(&ep.config)?,
-        goals: narrow(&ep.goals)?,
-        modes: ep.modes.clone(),
-        initial_mode: ep.initial_mode,
-        start,
-        intended: ep.intended,
-        max_steps: ep.max_steps,
-        stop: ep.stop,
-    })
 }
 
 /// Records, in precision `R`, one run per (space, inference scheme,

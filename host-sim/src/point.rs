@@ -2,9 +2,9 @@
 //! (Table I) in R2, R3, SE(2) and SE(3), run through the experiment engine.
 
 use crate::catalog::{Condition, Group};
-use crate::config::StudyConfig;
+use crate::config::{Precision, StudyConfig};
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, run_episode};
+use crate::episode::{Episode, Outcome, narrow, narrow_episode, run_episode};
 use crate::report::{self, Layout};
 use crate::user::SimulatedUser;
 use intent_core::rotation::{exp_so3, mul3};
@@ -193,7 +193,18 @@ impl Study for PointStudy {
 
     fn run(&self, t: &TrialSetup, condition: Condition, record: bool) -> anyhow::Result<Outcome> {
         let mut user = SimulatedUser::new(self.config.world.user, None, t.user_seed);
-        run_episode(&self.episode(t, condition), &mut user, record, |_| {})
+        let ep = self.episode(t, condition);
+        match self.config.precision {
+            Precision::F64 => run_episode(&ep, &mut user, record, |_| {}),
+            Precision::F32 => {
+                let ep32 = narrow_episode::<f32, _, _>(&ep, ep.kinematics, narrow(&t.start)?)?;
+                // Times in the protocol's seconds, not in f32's 0.1.
+                run_episode(&ep32, &mut user, record, |_| {}).map(|o| Outcome {
+                    dt: ep.config.dt,
+                    ..o
+                })
+            }
+        }
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {

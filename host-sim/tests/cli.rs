@@ -544,3 +544,46 @@ fn a_sweep_starts_every_cell_from_its_base_config() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("set `preset` in the grid file"));
 }
+
+#[test]
+fn the_study_runs_in_f32_deterministically() {
+    let (a, b) = (tmp("f32-1"), tmp("f32-2"));
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let o = bin()
+            .args([
+                "--quiet",
+                "study",
+                "--precision",
+                "f32",
+                "--trials",
+                "8",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let ta = std::fs::read(a.join("trials.csv")).unwrap();
+    assert_eq!(ta, std::fs::read(b.join("trials.csv")).unwrap());
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(doc["config"]["precision"], "f32");
+    // Times are in the protocol's seconds (steps x 0.1 in f64), not in
+    // steps x 0.1f32 widened.
+    let text = String::from_utf8(ta).unwrap();
+    let mut reached = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        // Counted from the right (mode_set holds commas): steps is the 8th, time_to_goal_s the 2nd.
+        let (steps, time) = (f[f.len() - 8], f[f.len() - 2]);
+        if !time.is_empty() {
+            let steps: f64 = steps.parse().unwrap();
+            assert_eq!(time.parse::<f64>().unwrap(), steps * 0.1, "{line}");
+            reached += 1;
+        }
+    }
+    assert!(reached > 0);
+}

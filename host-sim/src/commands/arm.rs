@@ -23,6 +23,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     };
     c.trials = a.run.trials.unwrap_or(c.trials);
     c.seed = a.run.seed.unwrap_or(c.seed);
+    c.precision = a.run.precision.unwrap_or(c.precision);
     c.validate()?;
     super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, quiet)
 }

@@ -74,6 +74,10 @@ pub struct RunArgs {
     /// TOML file whose keys replace the defaults (the preset's).
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// The controller's arithmetic (default f64; f32 is what a Cortex-M4F
+    /// runs: configuration, goals and start rounded to it).
+    #[arg(long, value_enum)]
+    pub precision: Option<crate::config::Precision>,
 }
 
 /// A worker pool of `threads` threads (all cores when `None`); 0 is an error.

@@ -41,6 +41,7 @@ pub fn config(a: &Args) -> Result<StudyConfig> {
     }
     c.trials = a.run.trials.unwrap_or(c.trials);
     c.seed = a.run.seed.unwrap_or(c.seed);
+    c.precision = a.run.precision.unwrap_or(c.precision);
     c.validate()?;
     Ok(c)
 }

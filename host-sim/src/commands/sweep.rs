@@ -57,10 +57,18 @@ pub struct MergeArgs {
 
 /// Runs `sweep`.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
-    let base = match &a.run.config {
+    let mut base = match &a.run.config {
         Some(p) => Some(parse_table(&read_text(p)?).context("--config")?),
         None => None,
     };
+    if let Some(p) = a.run.precision {
+        let name = match p {
+            crate::config::Precision::F32 => "f32",
+            crate::config::Precision::F64 => "f64",
+        };
+        base.get_or_insert_with(toml::Table::new)
+            .insert("precision".into(), toml::Value::String(name.into()));
+    }
     let grid = Grid::parse(&read_text(&a.grid)?, base, a.run.trials, a.run.seed)
         .with_context(|| format!("grid {}", a.grid.display()))?;
     let cells = grid.cells();
