@@ -7,7 +7,7 @@ pub use crate::catalog::Task;
 use crate::catalog::{Condition, Group};
 use crate::config::{Precision, overlay, parse_table, ramp_for, read_text, validate_schemes};
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, StopRule, narrow_episode, run_episode};
+use crate::episode::{Episode, Outcome, StopRule, run_episode_in};
 use crate::report::{self, Layout};
 use crate::user::{SimulatedUser, UserModel};
 use anyhow::{Context, Result, anyhow, bail};
@@ -403,18 +403,8 @@ impl Study for ArmStudy {
     fn run(&self, t: &ArmTrial, condition: Condition, record: bool) -> Result<Outcome> {
         let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
         let ep = self.episode(t, condition)?;
-        match self.config.precision {
-            Precision::F64 => run_episode(&ep, &mut user, record, |_| {}),
-            Precision::F32 => {
-                let start: Joints<f32, 6> = t.start.map(|x| x as f32);
-                let ep32 = narrow_episode::<f32, _, _>(&ep, mico::<f32>(), start)?;
-                // Times in the protocol's seconds, not in f32's 0.1.
-                run_episode(&ep32, &mut user, record, |_| {}).map(|o| Outcome {
-                    dt: ep.config.dt,
-                    ..o
-                })
-            }
-        }
+        let f32_model = || Ok((mico::<f32>(), t.start.map(|x| x as f32)));
+        run_episode_in(self.config.precision, &ep, f32_model, &mut user, record)
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {

@@ -244,6 +244,33 @@ pub fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + 
     })
 }
 
+/// Runs `ep` in `precision`: as it is in f64, or narrowed to f32 with the
+/// f32 model and start `f32_model` gives. Reported times stay in the
+/// protocol's seconds (steps times the f64 period), not in `0.1f32`.
+pub fn run_episode_in<K64, K32>(
+    precision: crate::config::Precision,
+    ep: &Episode<f64, K64>,
+    f32_model: impl FnOnce() -> Result<(K32, K32::State)>,
+    user: &mut SimulatedUser,
+    record: bool,
+) -> Result<Outcome>
+where
+    K64: Kinematics<f64> + Clone,
+    K32: Kinematics<f32> + Clone,
+{
+    match precision {
+        crate::config::Precision::F64 => run_episode(ep, user, record, |_| {}),
+        crate::config::Precision::F32 => {
+            let (kinematics, start) = f32_model()?;
+            let ep32 = narrow_episode::<f32, _, _>(ep, kinematics, start)?;
+            run_episode(&ep32, user, record, |_| {}).map(|o| Outcome {
+                dt: ep.config.dt,
+                ..o
+            })
+        }
+    }
+}
+
 /// Runs one episode. The user sees the task-space difference to the
 /// intended goal (computed in `R`, widened to f64), the stop rule likewise;
 /// `observe` is called after every tick. With `record`, the path is kept.

@@ -2,9 +2,9 @@
 //! (Table I) in R2, R3, SE(2) and SE(3), run through the experiment engine.
 
 use crate::catalog::{Condition, Group};
-use crate::config::{Precision, StudyConfig};
+use crate::config::StudyConfig;
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, narrow, narrow_episode, run_episode};
+use crate::episode::{Episode, Outcome, narrow, run_episode_in};
 use crate::report::{self, Layout};
 use crate::user::SimulatedUser;
 use intent_core::rotation::{exp_so3, mul3};
@@ -194,17 +194,8 @@ impl Study for PointStudy {
     fn run(&self, t: &TrialSetup, condition: Condition, record: bool) -> anyhow::Result<Outcome> {
         let mut user = SimulatedUser::new(self.config.world.user, None, t.user_seed);
         let ep = self.episode(t, condition);
-        match self.config.precision {
-            Precision::F64 => run_episode(&ep, &mut user, record, |_| {}),
-            Precision::F32 => {
-                let ep32 = narrow_episode::<f32, _, _>(&ep, ep.kinematics, narrow(&t.start)?)?;
-                // Times in the protocol's seconds, not in f32's 0.1.
-                run_episode(&ep32, &mut user, record, |_| {}).map(|o| Outcome {
-                    dt: ep.config.dt,
-                    ..o
-                })
-            }
-        }
+        let f32_model = || Ok((PointRobot { space: t.space }, narrow(&t.start)?));
+        run_episode_in(self.config.precision, &ep, f32_model, &mut user, record)
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {
@@ -242,7 +233,7 @@ impl Study for PointStudy {
 mod tests {
     use super::*;
     use crate::config::{Preset, StudyConfig};
-    use crate::episode::ONSET_NEVER;
+    use crate::episode::{ONSET_NEVER, run_episode};
 
     #[test]
     fn seeds_depend_on_every_input() {
