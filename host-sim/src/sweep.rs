@@ -341,7 +341,8 @@ pub const SHARD_INFO: &str = "shard.json";
 pub const SHARD_RECORDS: &str = "records.bin";
 
 /// A record as a shard stores it: enough to rebuild the [`Record`] (its
-/// trial description is drawn again from the seed).
+/// trial description is drawn again from the seed, its step limit and
+/// period come from the cell's configuration).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct StoredRecord {
     cell: u32,
@@ -349,8 +350,6 @@ struct StoredRecord {
     trial: u32,
     condition: u8,
     steps: u32,
-    max_steps: u32,
-    dt: f64,
     reached: bool,
     onset_step: Option<u32>,
     assisted_steps: u32,
@@ -391,8 +390,6 @@ pub fn shard_artifacts(
                     .position(|c| *c == r.record.condition)
                     .unwrap_or(0) as u8,
                 steps: o.steps,
-                max_steps: o.max_steps,
-                dt: o.dt,
                 reached: o.reached,
                 onset_step: o.onset_step,
                 assisted_steps: o.assisted_steps,
@@ -544,8 +541,9 @@ fn rebuild(grid: &Grid, studies: &[PointStudy], s: &StoredRecord) -> Result<Cell
             info: study.info(&trial),
             outcome: Outcome {
                 steps: s.steps,
-                max_steps: s.max_steps,
-                dt: s.dt,
+                // The protocol's, as every run of the cell has them.
+                max_steps: study.config.world.steps,
+                dt: study.config.controller.dt,
                 reached: s.reached,
                 onset_step: s.onset_step,
                 assisted_steps: s.assisted_steps,
