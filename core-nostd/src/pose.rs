@@ -231,13 +231,10 @@ impl<R: Real> Pose<R> {
         let mut d = Command::<R>::zeros();
         match (self, goal) {
             (Pose::R2(r), Pose::R2(g)) => {
-                d[0] = g[0] - r[0];
-                d[1] = g[1] - r[1];
+                position_delta::<R, 2>(g.as_slice(), r.as_slice(), &mut d)
             }
             (Pose::R3(r), Pose::R3(g)) => {
-                for i in 0..3 {
-                    d[i] = g[i] - r[i];
-                }
+                position_delta::<R, 3>(g.as_slice(), r.as_slice(), &mut d)
             }
             (
                 Pose::Se2 {
@@ -248,11 +245,7 @@ impl<R: Real> Pose<R> {
                     position: g,
                     heading: hg,
                 },
-            ) => {
-                d[0] = g[0] - r[0];
-                d[1] = g[1] - r[1];
-                d[2] = wrap_angle(*hg - *hr);
-            }
+            ) => se2_delta(g, *hg, r, *hr, &mut d),
             (
                 Pose::Se3 {
                     position: r,
@@ -262,15 +255,7 @@ impl<R: Real> Pose<R> {
                     position: g,
                     rotation: rg,
                 },
-            ) => {
-                for i in 0..3 {
-                    d[i] = g[i] - r[i];
-                }
-                let w = log_so3(&mul3_bt(rg, rr));
-                for i in 0..3 {
-                    d[3 + i] = w[i];
-                }
-            }
+            ) => se3_delta(g, r, &log_so3(&mul3_bt(rg, rr)), &mut d),
             _ => return Err(PoseError::SpaceMismatch),
         }
         Ok(d)
@@ -314,16 +299,25 @@ impl<R: Real> Pose<R> {
 /// rotation `exp([w] dt)` (none when `w dt` is zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeldCommand<R: Real> {
-    /// The command `u`.
-    pub u: Command<R>,
-    /// The period `dt`.
-    pub dt: R,
+    u: Command<R>,
+    dt: R,
     displacement: Command<R>,
     turn: Option<Matrix3<R>>,
 }
 
 impl<R: Real> HeldCommand<R> {
-    /// Holds `u` for periods of `dt`.
+    /// The command `u`.
+    pub fn u(&self) -> &Command<R> {
+        &self.u
+    }
+
+    /// The period `dt`.
+    pub fn dt(&self) -> R {
+        self.dt
+    }
+
+    /// Holds `u` for periods of `dt` (the fields are private so that the
+    /// precomputed parts always match them).
     pub fn new(u: &Command<R>, dt: R) -> Self {
         let mut displacement = Command::zeros();
         for (d, &uk) in displacement.iter_mut().zip(u.iter()) {
@@ -424,32 +418,29 @@ impl<R: Real> GoalSet<R> {
         cache: &mut DeltaCache<R>,
         out: &mut [Command<R>; MAX_GOALS],
     ) -> Result<usize, PoseError> {
-        // One match on the robot's space, then a plain loop over the goals:
-        // the arithmetic of `Pose::delta_to`, component by component.
+        // One match on the robot's space, then a plain loop over the goals
+        // (the per-space arithmetic is `delta_to`'s, in the helpers below).
         let mismatch = Err(PoseError::SpaceMismatch);
-        let (position, rotation) = match robot {
+        let n = self.goals.len();
+        let goals = out.iter_mut().zip(self.goals.iter());
+        match robot {
             Pose::R2(r) => {
-                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                for (slot, g) in goals {
                     let Pose::R2(g) = g else { return mismatch };
-                    slot[0] = g[0] - r[0];
-                    slot[1] = g[1] - r[1];
+                    position_delta::<R, 2>(g.as_slice(), r.as_slice(), slot);
                 }
-                return Ok(self.goals.len());
             }
             Pose::R3(r) => {
-                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                for (slot, g) in goals {
                     let Pose::R3(g) = g else { return mismatch };
-                    for k in 0..3 {
-                        slot[k] = g[k] - r[k];
-                    }
+                    position_delta::<R, 3>(g.as_slice(), r.as_slice(), slot);
                 }
-                return Ok(self.goals.len());
             }
             Pose::Se2 {
                 position: r,
                 heading: hr,
             } => {
-                for (slot, g) in out.iter_mut().zip(self.goals.iter()) {
+                for (slot, g) in goals {
                     let Pose::Se2 {
                         position: g,
                         heading: hg,
@@ -457,29 +448,23 @@ impl<R: Real> GoalSet<R> {
                     else {
                         return mismatch;
                     };
-                    slot[0] = g[0] - r[0];
-                    slot[1] = g[1] - r[1];
-                    slot[2] = wrap_angle(*hg - *hr);
-                }
-                return Ok(self.goals.len());
-            }
-            Pose::Se3 { position, rotation } => (position, rotation),
-        };
-        let n = self.goals.len();
-        let logs = cache.logs_at(rotation, n, |logs| {
-            for (l, g) in logs.iter_mut().zip(self.goals.iter()) {
-                if let Pose::Se3 { rotation: gr, .. } = g {
-                    *l = log_so3(&mul3_bt(gr, rotation));
+                    se2_delta(g, *hg, r, *hr, slot);
                 }
             }
-        });
-        for ((slot, g), w) in out.iter_mut().zip(self.goals.iter()).zip(logs) {
-            let Pose::Se3 { position: gp, .. } = g else {
-                return Err(PoseError::SpaceMismatch);
-            };
-            for k in 0..3 {
-                slot[k] = gp[k] - position[k];
-                slot[3 + k] = w[k];
+            Pose::Se3 { position, rotation } => {
+                let logs = cache.logs_at(rotation, n, |logs| {
+                    for (l, g) in logs.iter_mut().zip(self.goals.iter()) {
+                        if let Pose::Se3 { rotation: gr, .. } = g {
+                            *l = log_so3(&mul3_bt(gr, rotation));
+                        }
+                    }
+                });
+                for ((slot, g), w) in goals.zip(logs) {
+                    let Pose::Se3 { position: gp, .. } = g else {
+                        return mismatch;
+                    };
+                    se3_delta(gp, position, w, slot);
+                }
             }
         }
         Ok(n)
@@ -496,6 +481,31 @@ impl<R: Real> GoalSet<R> {
             *slot = robot.delta_to(g)?;
         }
         Ok(self.goals.len())
+    }
+}
+
+/// `d_k = g_k - r_k` for the first `N` components.
+#[inline]
+fn position_delta<R: Real, const N: usize>(g: &[R], r: &[R], d: &mut Command<R>) {
+    for ((dk, &gk), &rk) in d.iter_mut().zip(g).zip(r).take(N) {
+        *dk = gk - rk;
+    }
+}
+
+/// SE(2): the position difference, then the heading's, wrapped.
+#[inline]
+fn se2_delta<R: Real>(g: &Vector2<R>, hg: R, r: &Vector2<R>, hr: R, d: &mut Command<R>) {
+    position_delta::<R, 2>(g.as_slice(), r.as_slice(), d);
+    d[2] = wrap_angle(hg - hr);
+}
+
+/// SE(3): the position difference, then the log map `w` of the relative
+/// rotation.
+#[inline]
+fn se3_delta<R: Real>(g: &Vector3<R>, r: &Vector3<R>, w: &Vector3<R>, d: &mut Command<R>) {
+    position_delta::<R, 3>(g.as_slice(), r.as_slice(), d);
+    for i in 0..3 {
+        d[3 + i] = w[i];
     }
 }
 
@@ -564,7 +574,7 @@ pub trait Kinematics<R: Real> {
     /// forward projection holds one), for models that can compute part of
     /// a step once per command; the same result as `step`.
     fn step_held(&self, state: &Self::State, held: &HeldCommand<R>) -> Self::State {
-        self.step(state, &held.u, held.dt)
+        self.step(state, held.u(), held.dt())
     }
     /// Whether a state is acceptable input (finite, within limits).
     fn validate(&self, state: &Self::State) -> Result<(), PoseError>;
