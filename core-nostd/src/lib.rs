@@ -48,7 +48,8 @@
 //! | §11 | ADA: information while uncertain, GRD once confident | [`SelectionScheme::Adaptive`] |
 //! | §5 | potential field, `alpha`, `u_f` | [`Autonomy::command`], [`AlphaRamp::alpha`], [`blend::blend`] |
 //! | §7 | DH FK, Jacobian, DLS IK | [`arm::Arm::forward`], [`arm::Arm::jacobian`], [`arm::Arm::joint_rates`] |
-//! | §8 | golden-trace frames | [`trace`] |
+//! | §8 | golden-trace frames | [`trace`], on the wire as [`frame`]s |
+//! | — | the control-loop link | [`link`] |
 //!
 //! ## Design rules
 //!
@@ -104,7 +105,8 @@
 //! * No rotational-agreement term in the DNF's `xi` (the autonomy's rotation
 //!   toward a goal): directedness and proximity only.
 //! * Arms are kinematic only (DH chains, no dynamics, no collision model).
-//! * No heap, no threads, no I/O: a firmware owns the loop and the wire.
+//! * No heap, no threads, no I/O: a firmware owns the loop and the wire
+//!   ([`link`] defines the messages, not the transport).
 
 #![no_std]
 #![forbid(unsafe_code)]
@@ -117,7 +119,9 @@ pub mod arm;
 pub mod blend;
 pub mod controller;
 pub mod distribution;
+pub mod frame;
 pub mod inference;
+pub mod link;
 pub mod mode;
 pub mod pose;
 pub mod real;

@@ -2,12 +2,11 @@
 //! so another build of the core (another target, another compiler) can replay
 //! it and prove it computes the same bits (SPEC §8).
 //!
-//! Wire format: a sequence of COBS-framed postcard messages (each frame ends
-//! in a zero byte), each a [`CheckedFrame`]: the frame and the CRC-32 of its
-//! postcard encoding. A trace is one [`TraceHeader`] frame, then one
-//! [`TraceTick`] frame per tick, then one [`TraceEnd`] frame. A corrupt or
-//! truncated frame fails to decode or fails its check; the replayer reports
-//! it and stops.
+//! Wire format: a sequence of [`crate::frame`]s (COBS-framed postcard with a
+//! CRC-32), each a [`TraceFrame`]. A trace is one [`TraceHeader`] frame, then
+//! one [`TraceTick`] frame per tick, then one [`TraceEnd`] frame. A corrupt
+//! or truncated frame fails to decode or fails its check; the replayer
+//! reports it and stops.
 
 use crate::{Command, ControllerConfig, GoalSet, ModeSet, Pose, Real, Space, TickOutput};
 
@@ -117,84 +116,14 @@ pub fn first_difference<R: Real>(a: &TickOutput<R>, b: &TickOutput<R>) -> Option
     None
 }
 
-/// A frame with the CRC-32 (IEEE 802.3) of its postcard encoding.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound = "R: Real")]
-pub struct CheckedFrame<R: Real> {
-    /// The frame.
-    pub frame: TraceFrame<R>,
-    /// `crc32(postcard(frame))`.
-    pub crc: u32,
-}
-
-/// Why a frame was rejected.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum FrameError {
-    /// COBS or postcard decoding failed (corrupt or truncated).
-    Decode,
-    /// The frame decoded but its CRC does not match.
-    Checksum,
-    /// The scratch buffer is too small for the frame.
-    TooLarge,
-}
-
-impl core::fmt::Display for FrameError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            Self::Decode => "a trace frame is corrupt or truncated",
-            Self::Checksum => "a trace frame fails its CRC check",
-            Self::TooLarge => "a trace frame is larger than the decode buffer",
-        })
-    }
-}
-
-impl core::error::Error for FrameError {}
-
-/// CRC-32 (IEEE 802.3, reflected, polynomial `0xEDB88320`), bitwise: no
-/// table, so no flash spent on one.
-///
-/// ```
-/// assert_eq!(intent_core::trace::crc32(b"123456789"), 0xCBF4_3926);
-/// ```
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
-}
-
-/// Decodes one COBS frame (ending in its zero byte) in place in `frame`, and
-/// checks its CRC using `scratch` to re-encode it.
-pub fn decode_frame<R: Real>(
-    frame: &mut [u8],
-    scratch: &mut [u8],
-) -> Result<TraceFrame<R>, FrameError> {
-    let checked: CheckedFrame<R> =
-        postcard::from_bytes_cobs(frame).map_err(|_| FrameError::Decode)?;
-    let bytes = postcard::to_slice(&checked.frame, scratch).map_err(|_| FrameError::TooLarge)?;
-    if crc32(bytes) != checked.crc {
-        return Err(FrameError::Checksum);
-    }
-    Ok(checked.frame)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::{FrameError, decode_frame, encode_frame};
 
     fn encode(frame: &TraceFrame<f32>, out: &mut [u8]) -> usize {
         let mut plain = [0u8; 256];
-        let crc = crc32(postcard::to_slice(frame, &mut plain).unwrap());
-        let checked = CheckedFrame {
-            frame: frame.clone(),
-            crc,
-        };
-        postcard::to_slice_cobs(&checked, out).unwrap().len()
+        encode_frame(frame, &mut plain, out).unwrap().len()
     }
 
     #[test]
@@ -203,10 +132,9 @@ mod tests {
         let mut buf = [0u8; 64];
         let n = encode(&frame, &mut buf);
         assert_eq!(buf[n - 1], 0, "COBS frames end in a zero byte");
-        let mut scratch = [0u8; 64];
         let mut copy = buf;
         assert_eq!(
-            decode_frame::<f32>(&mut copy[..n], &mut scratch),
+            decode_frame::<TraceFrame<f32>>(&mut copy[..n]),
             Ok(frame.clone())
         );
         // Change one payload byte to another non-zero value: the frame still
@@ -216,7 +144,7 @@ mod tests {
         if flipped[2] == 0 {
             flipped[2] = 0x7f;
         }
-        let r = decode_frame::<f32>(&mut flipped[..n], &mut scratch);
+        let r = decode_frame::<TraceFrame<f32>>(&mut flipped[..n]);
         assert!(
             matches!(r, Err(FrameError::Checksum) | Err(FrameError::Decode)),
             "{r:?}"
@@ -224,7 +152,7 @@ mod tests {
         // Truncated: not a frame.
         let mut cut = buf;
         assert_eq!(
-            decode_frame::<f32>(&mut cut[..n / 2], &mut scratch),
+            decode_frame::<TraceFrame<f32>>(&mut cut[..n / 2]),
             Err(FrameError::Decode)
         );
     }

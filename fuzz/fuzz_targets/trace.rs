@@ -5,9 +5,9 @@
 //! a trace that is not a recording never passes.
 #![no_main]
 
-use intent_core::trace::crc32;
+use intent_core::frame::crc32;
 use libfuzzer_sys::fuzz_target;
-use replay::{Verdict, replay};
+use firmware::replay::{Verdict, replay};
 
 fuzz_target!(|data: &[u8]| {
     let mut scratch = [0u8; 2048];

@@ -404,7 +404,14 @@ impl Study for ArmStudy {
         let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
         let ep = self.episode(t, condition)?;
         let f32_model = || Ok((mico::<f32>(), t.start.map(|x| x as f32)));
-        run_episode_in(self.config.precision, &ep, f32_model, &mut user, record)
+        run_episode_in(
+            self.config.precision,
+            None,
+            &ep,
+            f32_model,
+            &mut user,
+            record,
+        )
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {

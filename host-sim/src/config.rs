@@ -134,6 +134,12 @@ pub struct ControllerSection {
     pub dt: f64,
     /// Mode selection after every this many control periods.
     pub select_every: u16,
+    /// Projection steps of mode selection per control period (0: each
+    /// selection whole, in the period that starts it; the paper's). An MCU
+    /// slices them to bound each period's work; the mode then changes when
+    /// its selection completes.
+    #[serde(default)]
+    pub selection_budget: u32,
     /// The interface's per-dimension limit.
     pub user_limit: f64,
     /// Weight of rotational dimensions (m per rad) where they mix with
@@ -248,6 +254,7 @@ impl StudyConfig {
             controller: ControllerSection {
                 dt: 0.1,
                 select_every: 4,
+                selection_budget: 0,
                 user_limit: 0.2,
                 rotation_length: 1.0,
                 selection: SelectionParams::paper(),
@@ -368,7 +375,7 @@ impl StudyConfig {
             scheme: condition.scheme(),
             selection: c.selection,
             select_every: c.select_every,
-            selection_budget: 0,
+            selection_budget: c.selection_budget,
             autonomy: c.autonomy,
             ramp: ramp_for(c.ramp, condition),
             user_limit: c.user_limit,

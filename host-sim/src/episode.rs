@@ -244,11 +244,58 @@ pub fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + 
     })
 }
 
+/// The controller an episode drives: the core in this process
+/// ([`InProcess`]), or a board over a link ([`crate::hil`]). Either way the
+/// world (user, integration, metrics) is this loop's.
+pub trait ControlLink<R: Real, K: Kinematics<R> + Clone> {
+    /// Starts the episode's controller: its configuration, goals, modes,
+    /// initial mode and start state.
+    fn start(&mut self, ep: &Episode<R, K>) -> Result<()>;
+    /// One control period.
+    fn tick(&mut self, user: &Command<R>, state: &K::State) -> Result<TickOutput<R>>;
+}
+
+/// The core's controller, in this process.
+#[derive(Debug)]
+pub struct InProcess<R: Real, K: Kinematics<R> + Clone>(Option<Controller<R, K>>);
+
+impl<R: Real, K: Kinematics<R> + Clone> Default for InProcess<R, K> {
+    fn default() -> Self {
+        Self(None)
+    }
+}
+
+impl<R: Real, K: Kinematics<R> + Clone> ControlLink<R, K> for InProcess<R, K> {
+    fn start(&mut self, ep: &Episode<R, K>) -> Result<()> {
+        let c = Controller::new(
+            ep.kinematics.clone(),
+            ep.config,
+            ep.goals.clone(),
+            ep.modes.clone(),
+            ep.initial_mode,
+            &ep.start,
+        )
+        .map_err(|e| anyhow!("controller: {e}"))?;
+        self.0 = Some(c);
+        Ok(())
+    }
+
+    fn tick(&mut self, user: &Command<R>, state: &K::State) -> Result<TickOutput<R>> {
+        let c = self
+            .0
+            .as_mut()
+            .ok_or_else(|| anyhow!("tick before start"))?;
+        c.tick(user, state).map_err(|e| anyhow!("{e}"))
+    }
+}
+
 /// Runs `ep` in `precision`: as it is in f64, or narrowed to f32 with the
-/// f32 model and start `f32_model` gives. Reported times stay in the
-/// protocol's seconds (steps times the f64 period), not in `0.1f32`.
+/// f32 model and start `f32_model` gives; on `board` when one is given (in
+/// f32, the MCU's type). Reported times stay in the protocol's seconds
+/// (steps times the f64 period), not in `0.1f32`.
 pub fn run_episode_in<K64, K32>(
     precision: crate::config::Precision,
+    board: Option<&crate::hil::Boards>,
     ep: &Episode<f64, K64>,
     f32_model: impl FnOnce() -> Result<(K32, K32::State)>,
     user: &mut SimulatedUser,
@@ -256,39 +303,49 @@ pub fn run_episode_in<K64, K32>(
 ) -> Result<Outcome>
 where
     K64: Kinematics<f64> + Clone,
-    K32: Kinematics<f32> + Clone,
+    K32: crate::hil::TraceModel<f32> + Clone,
 {
-    match precision {
-        crate::config::Precision::F64 => run_episode(ep, user, record, |_| {}),
-        crate::config::Precision::F32 => {
-            let (kinematics, start) = f32_model()?;
-            let ep32 = narrow_episode::<f32, _, _>(ep, kinematics, start)?;
-            run_episode(&ep32, user, record, |_| {}).map(|o| Outcome {
-                dt: ep.config.dt,
-                ..o
-            })
+    let in_f32 = |run: &mut dyn FnMut(&Episode<f32, K32>) -> Result<Outcome>| {
+        let (kinematics, start) = f32_model()?;
+        let ep32 = narrow_episode::<f32, _, _>(ep, kinematics, start)?;
+        run(&ep32).map(|o| Outcome {
+            dt: ep.config.dt,
+            ..o
+        })
+    };
+    match (board, precision) {
+        (Some(boards), _) => {
+            in_f32(&mut |ep32| boards.with_link(|link| drive(link, ep32, user, record, |_| {})))
+        }
+        (None, crate::config::Precision::F64) => run_episode(ep, user, record, |_| {}),
+        (None, crate::config::Precision::F32) => {
+            in_f32(&mut |ep32| run_episode(ep32, user, record, |_| {}))
         }
     }
 }
 
-/// Runs one episode. The user sees the task-space difference to the
-/// intended goal (computed in `R`, widened to f64), the stop rule likewise;
-/// `observe` is called after every tick. With `record`, the path is kept.
+/// Runs one episode on the core in this process; see [`drive`].
 pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
+    ep: &Episode<R, K>,
+    user: &mut SimulatedUser,
+    record: bool,
+    observe: impl FnMut(TickRecord<'_, R, K>),
+) -> Result<Outcome> {
+    drive(&mut InProcess::default(), ep, user, record, observe)
+}
+
+/// Runs one episode with the controller behind `link`. The user sees the
+/// task-space difference to the intended goal (computed in `R`, widened to
+/// f64), the stop rule likewise; `observe` is called after every tick. With
+/// `record`, the path is kept.
+pub fn drive<R: Real, K: Kinematics<R> + Clone>(
+    link: &mut dyn ControlLink<R, K>,
     ep: &Episode<R, K>,
     user: &mut SimulatedUser,
     record: bool,
     mut observe: impl FnMut(TickRecord<'_, R, K>),
 ) -> Result<Outcome> {
-    let mut c = Controller::new(
-        ep.kinematics.clone(),
-        ep.config,
-        ep.goals.clone(),
-        ep.modes.clone(),
-        ep.initial_mode,
-        &ep.start,
-    )
-    .map_err(|e| anyhow!("controller: {e}"))?;
+    link.start(ep)?;
     let goal = *ep
         .goals
         .poses()
@@ -307,6 +364,7 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         [v[0].to_f64(), v[1].to_f64(), v[2].to_f64()]
     };
     let mut x = ep.start;
+    let mut mode_index = ep.initial_mode;
     // The difference to the goal after a step is the next step's input.
     let mut d = widen(&to_goal(&x)?);
     let start_distance = (0..space.n_translational())
@@ -329,9 +387,10 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
         out.path.push(position(&x));
     }
     for t in 0..ep.max_steps {
-        let mode = ep.modes.get(c.mode()).unwrap_or(ep.modes.modes()[0]);
+        let mode = ep.modes.get(mode_index).unwrap_or(ep.modes.modes()[0]);
         let u: Command<R> = user.command(mode, &d).map(R::lit);
-        let tick = c.tick(&u, &x).map_err(|e| anyhow!("tick {t}: {e}"))?;
+        let tick = link.tick(&u, &x).with_context(|| format!("tick {t}"))?;
+        mode_index = usize::from(tick.mode);
         observe(TickRecord {
             user: &u,
             state: &x,
@@ -358,7 +417,7 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
     }
     if !out.reached {
         let step = user.step(out.dt) * (1.0 + 1e-9);
-        let mode = ep.modes.get(c.mode()).unwrap_or(ep.modes.modes()[0]);
+        let mode = ep.modes.get(mode_index).unwrap_or(ep.modes.modes()[0]);
         out.stalled = mode.dims().all(|k| d[k].abs() <= step);
     }
     Ok(out)

@@ -42,9 +42,7 @@ impl Case {
                 cases.push(Case::Selection(space, scheme));
             }
         }
-        let point = PointStudy {
-            config: StudyConfig::preset(Preset::Paper),
-        };
+        let point = PointStudy::new(StudyConfig::preset(Preset::Paper));
         for space in Space::ALL {
             for c in point.conditions() {
                 cases.push(Case::PointTrial(space, c));
@@ -87,9 +85,7 @@ impl Case {
 pub fn run(case: Case, trials: u32) -> Result<()> {
     match case {
         Case::Selection(space, scheme) => {
-            let study = PointStudy {
-                config: StudyConfig::preset(Preset::Paper),
-            };
+            let study = PointStudy::new(StudyConfig::preset(Preset::Paper));
             let setup = study.draw(Group::Space(space), 0)?;
             let inference = Inference::paper_dnf();
             let config = study
@@ -114,9 +110,7 @@ pub fn run(case: Case, trials: u32) -> Result<()> {
             })
         }
         Case::PointTrial(space, c) => {
-            let study = PointStudy {
-                config: StudyConfig::preset(Preset::Paper),
-            };
+            let study = PointStudy::new(StudyConfig::preset(Preset::Paper));
             let setups = (0..trials)
                 .map(|i| study.draw(Group::Space(space), i))
                 .collect::<Result<Vec<_>>>()?;

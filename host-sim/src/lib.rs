@@ -9,7 +9,8 @@
 //! the one loop in which a [`user::SimulatedUser`] drives a controller;
 //! [`engine::run_study`] runs trials in parallel with per-trial seeds;
 //! [`analysis`] and [`report`] turn the records into statistics, files and
-//! figures ([`plot`]); [`golden`] records the same loop for the firmware.
+//! figures ([`plot`]); [`golden`] records the same loop for the firmware,
+//! and [`hil`] runs it with the controller on an emulated board.
 //! Names and colours come from [`catalog`].
 
 pub mod analysis;
@@ -20,6 +21,7 @@ pub mod config;
 pub mod engine;
 pub mod episode;
 pub mod golden;
+pub mod hil;
 pub mod instructions;
 pub mod output;
 pub mod plot;

@@ -29,6 +29,8 @@ enum Command {
     Trial(commands::trial::Args),
     /// Record golden traces (controller runs in f32 and f64) for the firmware to replay.
     Golden(commands::golden::Args),
+    /// Run the point-robot study with the controller on an emulated Cortex-M board (QEMU).
+    Hil(commands::hil::Args),
     /// Run the robotic-arm study (Kinova MICO, both tasks).
     Arm(commands::arm::Args),
     /// Forward kinematics of the Kinova MICO: prints the end-effector pose as JSON.
@@ -77,6 +79,7 @@ fn run() -> Result<()> {
         Command::Study(a) => commands::study::run(a, quiet),
         Command::Trial(a) => commands::trial::run(a),
         Command::Golden(a) => commands::golden::run(a),
+        Command::Hil(a) => commands::hil::run(a, quiet),
         Command::Arm(a) => commands::arm::run(a, quiet),
         Command::Fk(a) => commands::fk::run(a),
         Command::Bench(a) => commands::bench::run(a),

@@ -126,9 +126,20 @@ impl TrialSetup {
 pub struct PointStudy {
     /// Its configuration.
     pub config: StudyConfig,
+    /// The emulated boards the controller runs on; in this process when
+    /// `None`.
+    pub board: Option<std::sync::Arc<crate::hil::Boards>>,
 }
 
 impl PointStudy {
+    /// The study of `config`, in this process.
+    pub fn new(config: StudyConfig) -> Self {
+        Self {
+            config,
+            board: None,
+        }
+    }
+
     /// The episode of one trial under one condition.
     pub fn episode(&self, setup: &TrialSetup, condition: Condition) -> Episode<f64, PointRobot> {
         let mut config = self.config.controller_config(setup.inference, condition);
@@ -195,10 +206,21 @@ impl Study for PointStudy {
         let mut user = SimulatedUser::new(self.config.world.user, None, t.user_seed);
         let ep = self.episode(t, condition);
         let f32_model = || Ok((PointRobot { space: t.space }, narrow(&t.start)?));
-        run_episode_in(self.config.precision, &ep, f32_model, &mut user, record)
+        run_episode_in(
+            self.config.precision,
+            self.board.as_deref(),
+            &ep,
+            f32_model,
+            &mut user,
+            record,
+        )
     }
 
     fn sensitivity(&self) -> Vec<(String, Self)> {
+        // On a board the grid would run thousands of emulated trials more.
+        if self.board.is_some() {
+            return Vec::new();
+        }
         // ADA's confidence threshold (times n_g), GRD beside it.
         [1.1, 1.2, 1.4]
             .into_iter()
@@ -208,7 +230,10 @@ impl Study for PointStudy {
                 config.schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
                 config.no_assistance_control = false;
                 config.controller.selection.adaptive_confidence = t;
-                (format!("adaptive_confidence = {t}"), PointStudy { config })
+                (
+                    format!("adaptive_confidence = {t}"),
+                    PointStudy::new(config),
+                )
             })
             .collect()
     }
@@ -251,7 +276,7 @@ mod tests {
         c.world.min_goals = 1;
         c.world.max_goals = 1;
         c.world.steps = steps;
-        PointStudy { config: c }
+        PointStudy::new(c)
     }
 
     #[test]
@@ -325,9 +350,7 @@ mod tests {
         // relaxes toward uniform, alpha stays 0 and y (0.99 m to go) is
         // never driven. GRD switches to y, where the distance is, and
         // reaches the goal.
-        let study = PointStudy {
-            config: StudyConfig::preset(Preset::Paper),
-        };
+        let study = PointStudy::new(StudyConfig::preset(Preset::Paper));
         let setup = TrialSetup::draw(&study.config, Space::R2, 6).unwrap();
         assert!(matches!(setup.inference, Inference::Dnf(_)));
         let goal = setup.goals.poses()[setup.intended];

@@ -280,7 +280,7 @@ pub struct CellRecord {
 /// The study of every cell, built once.
 fn studies(grid: &Grid) -> Result<Vec<PointStudy>> {
     (0..grid.cells())
-        .map(|c| grid.config(c).map(|config| PointStudy { config }))
+        .map(|c| grid.config(c).map(PointStudy::new))
         .collect()
 }
 
@@ -366,10 +366,7 @@ pub fn shard_artifacts(
     units: Range<u64>,
     records: &[CellRecord],
 ) -> Result<Vec<Artifact>> {
-    let conditions = PointStudy {
-        config: grid.config(0)?,
-    }
-    .conditions();
+    let conditions = PointStudy::new(grid.config(0)?).conditions();
     let stored: Vec<StoredRecord> = records
         .iter()
         .map(|r| {

@@ -3,26 +3,27 @@
 //! build runs) recomputes them and must agree bit for bit; corrupt traces are
 //! rejected, never accepted.
 
-use replay::{Verdict, replay};
+use firmware::replay::{Verdict, replay};
 
 fn trace() -> (Vec<u8>, u16, u32) {
-    host_sim::golden::record::<f32>(4, 11).expect("recording works")
+    host_sim::golden::record::<f32>(Some(4), 11, 20).expect("recording works")
 }
 
 #[test]
 fn host_replay_agrees_bit_for_bit() {
     let (bytes, runs, ticks) = trace();
-    // 4 spaces x 3 inference schemes x 6 selection schemes, 2 spaces x 3
-    // schemes with sampled users, plus 2 arm tasks x 6 selection schemes,
-    // 4 ticks each.
-    assert_eq!((runs, ticks), (90, 360));
+    // 4 spaces x 3 inference schemes x 6 selection schemes, and 2 arm tasks
+    // x 6 selection schemes, each whole and sliced (2 x 84 = 168), plus 2
+    // spaces x 3 schemes with sampled users (6): 174 runs of 4 ticks each
+    // (no run reaches its goal in 4 ticks).
+    assert_eq!((runs, ticks), (174, 696));
     let mut scratch = [0u8; 2048];
     assert_eq!(
         replay::<f32>(&bytes, &mut scratch),
         Verdict::Pass { runs, ticks }
     );
-    let (b64, r64, t64) = host_sim::golden::record::<f64>(3, 11).unwrap();
-    assert_eq!((r64, t64), (90, 270));
+    let (b64, r64, t64) = host_sim::golden::record::<f64>(Some(3), 11, 20).unwrap();
+    assert_eq!((r64, t64), (174, 522));
     assert_eq!(
         replay::<f64>(&b64, &mut scratch),
         Verdict::Pass {
@@ -62,6 +63,16 @@ fn flipped_bytes_never_pass() {
             "flip at {at} passed: {v:?}"
         );
     }
+}
+
+#[test]
+fn the_host_and_the_firmware_slice_selections_alike() {
+    // `host-sim hil` runs its trials with the budget the firmware is sized
+    // for; the two constants must not drift apart.
+    assert_eq!(
+        host_sim::hil::SELECTION_BUDGET,
+        firmware::running::SELECTION_BUDGET
+    );
 }
 
 #[test]

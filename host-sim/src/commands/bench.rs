@@ -30,9 +30,7 @@ pub fn run(a: Args) -> Result<()> {
         a.trials
     );
     say!("group                           scheme  trials/s   ms/trial");
-    let points = PointStudy {
-        config: StudyConfig::preset(Preset::Paper),
-    };
+    let points = PointStudy::new(StudyConfig::preset(Preset::Paper));
     time_study(&pool, &points, a.trials, "study")?;
     time_study(
         &pool,

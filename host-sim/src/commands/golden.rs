@@ -7,12 +7,14 @@ use std::path::PathBuf;
 /// Flags of `golden`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Ticks per run in the f32 trace.
-    #[arg(long, default_value_t = 8)]
-    pub ticks: u16,
-    /// Ticks per run in the f64 trace.
-    #[arg(long, default_value_t = 4)]
-    pub ticks_f64: u16,
+    /// Ticks per run at most (default: whole trials, to the studies' step
+    /// limits).
+    #[arg(long)]
+    pub ticks: Option<u16>,
+    /// Projection steps per tick of the sliced runs (0: none); the
+    /// firmware's control loop runs with 20.
+    #[arg(long, default_value_t = crate::hil::SELECTION_BUDGET)]
+    pub selection_budget: u32,
     /// Seed of the recorded trials.
     #[arg(long, default_value_t = 2018)]
     pub seed: u64,
@@ -23,11 +25,11 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Result<()> {
-    if a.ticks == 0 || a.ticks_f64 == 0 {
-        bail!("--ticks and --ticks-f64 must be at least 1");
+    if a.ticks == Some(0) {
+        bail!("--ticks must be at least 1");
     }
-    let (b32, runs32, t32) = crate::golden::record::<f32>(a.ticks, a.seed)?;
-    let (b64, runs64, t64) = crate::golden::record::<f64>(a.ticks_f64, a.seed)?;
+    let (b32, runs32, t32) = crate::golden::record::<f32>(a.ticks, a.seed, a.selection_budget)?;
+    let (b64, runs64, t64) = crate::golden::record::<f64>(a.ticks, a.seed, a.selection_budget)?;
     let (n32, n64) = (b32.len(), b64.len());
     write_all(
         &a.out,

@@ -45,6 +45,7 @@ pub mod bench;
 pub mod config;
 pub mod fk;
 pub mod golden;
+pub mod hil;
 pub mod instructions;
 pub mod study;
 pub mod sweep;
@@ -99,6 +100,18 @@ pub fn run_and_write<S: Study>(
     out: &Path,
     quiet: bool,
 ) -> Result<()> {
+    run_and_write_with(study, threads, out, quiet, || Ok(Vec::new()))
+}
+
+/// [`run_and_write`], with more files (made after the run) written in the
+/// same all-or-nothing step.
+pub fn run_and_write_with<S: Study>(
+    study: &S,
+    threads: Option<usize>,
+    out: &Path,
+    quiet: bool,
+    extra: impl FnOnce() -> Result<Vec<crate::output::Artifact>>,
+) -> Result<()> {
     let pool = pool(threads)?;
     check_writable(out)?;
     let t0 = Instant::now();
@@ -114,7 +127,8 @@ pub fn run_and_write<S: Study>(
             stats: analyse(&recs, &variant.groups(), &variant.conditions()),
         });
     }
-    let (artifacts, stats) = outputs(study, &records, seconds, &sensitivity)?;
+    let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity)?;
+    artifacts.extend(extra()?);
     let written = write_all(out, &artifacts)?;
     let conditions = study.conditions();
     say_raw!("{}", console_summary(&stats, &conditions));

@@ -20,6 +20,11 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
+    /// Projection steps of mode selection per control period (config key
+    /// `controller.selection_budget`; 0, the default, runs each selection
+    /// whole).
+    #[arg(long)]
+    pub selection_budget: Option<u32>,
 }
 
 impl Default for Args {
@@ -29,6 +34,7 @@ impl Default for Args {
             run: super::RunArgs::default(),
             preset: Preset::Paper,
             out: PathBuf::from("results"),
+            selection_budget: None,
         }
     }
 }
@@ -42,14 +48,15 @@ pub fn config(a: &Args) -> Result<StudyConfig> {
     c.trials = a.run.trials.unwrap_or(c.trials);
     c.seed = a.run.seed.unwrap_or(c.seed);
     c.precision = a.run.precision.unwrap_or(c.precision);
+    if let Some(b) = a.selection_budget {
+        c.controller.selection_budget = b;
+    }
     c.validate()?;
     Ok(c)
 }
 
 /// Runs it.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
-    let study = PointStudy {
-        config: config(&a)?,
-    };
+    let study = PointStudy::new(config(&a)?);
     super::run_and_write(&study, a.run.threads, &a.out, quiet)
 }

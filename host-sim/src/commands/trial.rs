@@ -38,7 +38,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut config = StudyConfig::load(a.preset, a.config.as_deref())?;
     config.seed = a.seed;
     config.validate()?;
-    let study = PointStudy { config };
+    let study = PointStudy::new(config);
     check_writable(&a.out)?;
     let space = a.space.space();
     let setup = study.draw(Group::Space(space), a.index)?;
