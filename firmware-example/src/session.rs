@@ -83,3 +83,150 @@ impl<R: Real> Session<R> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use intent_core::frame::encode_frame;
+    use intent_core::trace::{TraceHeader, TraceRobot, TraceState};
+    use intent_core::{
+        Command, Controller, ControllerConfig, GoalSet, Inference, ModeSet, PointRobot, Pose,
+        SelectionScheme, Space,
+    };
+    use nalgebra::Vector2;
+
+    fn header() -> TraceHeader<f32> {
+        TraceHeader {
+            id: 7,
+            robot: TraceRobot::Point(Space::R2),
+            config: ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl),
+            goals: GoalSet::new(&[
+                Pose::R2(Vector2::new(0.5, 0.3)),
+                Pose::R2(Vector2::new(0.5, -0.3)),
+            ])
+            .unwrap(),
+            modes: ModeSet::singles(2).unwrap(),
+            initial_mode: 0,
+            start: TraceState::Pose(Pose::R2(Vector2::new(0.0, 0.0))),
+            ticks: 0,
+        }
+    }
+
+    fn tick(x: f32) -> HostFrame<f32> {
+        let mut user = Command::zeros();
+        user[0] = 0.2;
+        HostFrame::Tick {
+            user,
+            state: TraceState::Pose(Pose::R2(Vector2::new(x, 0.0))),
+        }
+    }
+
+    /// Encodes `m`, optionally flips one bit of the frame, and answers it.
+    fn send(s: &mut Session<f32>, m: &HostFrame<f32>, flip: Option<usize>) -> BoardFrame<f32> {
+        let (mut plain, mut out) = ([0u8; 512], [0u8; 600]);
+        let n = encode_frame(m, &mut plain, &mut out).unwrap().len();
+        if let Some(at) = flip {
+            out[at] ^= 0x04;
+            if out[at] == 0 {
+                out[at] = 0x55;
+            }
+        }
+        s.answer(Ok(&mut out[..n]))
+    }
+
+    #[test]
+    fn a_run_on_the_link_computes_what_the_controller_computes() {
+        let h = header();
+        let TraceState::Pose(start) = h.start else {
+            unreachable!()
+        };
+        let mut local = Controller::new(
+            PointRobot { space: Space::R2 },
+            h.config,
+            h.goals.clone(),
+            h.modes.clone(),
+            0,
+            &start,
+        )
+        .unwrap();
+        let mut s = Session::<f32>::new();
+        assert_eq!(
+            send(&mut s, &HostFrame::Start(h), None),
+            BoardFrame::Started { id: 7 }
+        );
+        for k in 0..6 {
+            let x = 0.02 * k as f32;
+            let HostFrame::Tick { user, .. } = tick(x) else {
+                unreachable!()
+            };
+            let want = local.tick(&user, &Pose::R2(Vector2::new(x, 0.0))).unwrap();
+            assert_eq!(send(&mut s, &tick(x), None), BoardFrame::Output(want));
+        }
+        assert_eq!(s.report.ticks, 6);
+        assert_eq!(s.report.rejected, 0);
+    }
+
+    #[test]
+    fn a_corrupt_frame_gets_an_error_frame_and_changes_nothing() {
+        // Two sessions see the same run; one also gets a tick frame with a
+        // flipped bit between the same good frames. Their outputs agree.
+        let (mut a, mut b) = (Session::<f32>::new(), Session::<f32>::new());
+        send(&mut a, &HostFrame::Start(header()), None);
+        send(&mut b, &HostFrame::Start(header()), None);
+        for k in 0..4 {
+            let x = 0.03 * k as f32;
+            if k == 2 {
+                for at in [1, 5, 11] {
+                    let r = send(&mut b, &tick(0.4), Some(at));
+                    assert!(
+                        matches!(r, BoardFrame::Error(LinkError::Frame(_))),
+                        "flip at {at}: {r:?}"
+                    );
+                }
+            }
+            assert_eq!(send(&mut a, &tick(x), None), send(&mut b, &tick(x), None));
+        }
+        assert_eq!((a.report.ticks, b.report.ticks), (4, 4));
+        assert_eq!((a.report.rejected, b.report.rejected), (0, 3));
+        // A frame too long to collect is rejected the same way.
+        assert_eq!(
+            b.answer(Err(FrameError::TooLarge)),
+            BoardFrame::Error(LinkError::Frame(FrameError::TooLarge))
+        );
+    }
+
+    #[test]
+    fn ticks_before_a_start_and_bad_inputs_are_refused() {
+        let mut s = Session::<f32>::new();
+        assert_eq!(
+            send(&mut s, &tick(0.0), None),
+            BoardFrame::Error(LinkError::NotStarted)
+        );
+        // A start frame whose initial mode is out of range: no run begins.
+        let mut h = header();
+        h.initial_mode = 9;
+        assert!(matches!(
+            send(&mut s, &HostFrame::Start(h), None),
+            BoardFrame::Error(LinkError::Config(_))
+        ));
+        assert_eq!(
+            send(&mut s, &tick(0.0), None),
+            BoardFrame::Error(LinkError::NotStarted)
+        );
+        // A NaN command is the controller's to refuse.
+        send(&mut s, &HostFrame::Start(header()), None);
+        let HostFrame::Tick { mut user, state } = tick(0.0) else {
+            unreachable!()
+        };
+        user[1] = f32::NAN;
+        assert!(matches!(
+            send(&mut s, &HostFrame::Tick { user, state }, None),
+            BoardFrame::Error(LinkError::Tick(_))
+        ));
+        // The report counts the four refusals and no tick.
+        let BoardFrame::Report(r) = send(&mut s, &HostFrame::Report, None) else {
+            panic!("no report")
+        };
+        assert_eq!((r.ticks, r.rejected), (0, 4));
+    }
+}

@@ -322,6 +322,16 @@ struct Pool {
 impl Boards {
     /// Starts `count` QEMU processes on `image`.
     pub fn start(target: Target, image: &Path, count: usize) -> Result<Self> {
+        match Process::new("qemu-system-arm")
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+        {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => bail!(INSTALL_QEMU),
+            Err(e) => bail!("cannot run qemu-system-arm: {e}"),
+            Ok(_) => {}
+        }
         if !image.exists() {
             bail!(
                 "no control-loop image at {}: build it with `{}`",

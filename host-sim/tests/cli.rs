@@ -587,3 +587,36 @@ fn the_study_runs_in_f32_deterministically() {
     }
     assert!(reached > 0);
 }
+
+#[test]
+fn hil_without_qemu_or_image_says_what_to_install_or_build() {
+    let out = tmp("hil-none");
+    // No QEMU on the PATH: one line saying how to install it.
+    let o = bin()
+        .env("PATH", "/nonexistent")
+        .args(["--quiet", "hil", "--trials", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("apt-get install qemu-system-arm"), "{err}");
+    assert!(!out.exists(), "nothing may be written");
+    // The board computes in f32 only.
+    one_line_exit_2(&["hil", "--precision", "f64"], "f32");
+    // With QEMU present, a missing image names the command that builds it.
+    let qemu = Command::new("qemu-system-arm").arg("--version").output();
+    if qemu.is_ok_and(|q| q.status.success()) {
+        one_line_exit_2(
+            &[
+                "hil",
+                "--target",
+                "m3",
+                "--image",
+                "/nonexistent/control-loop",
+            ],
+            "cargo build --release -p firmware-example --bin control-loop --target thumbv7m-none-eabi",
+        );
+    }
+}
