@@ -51,6 +51,11 @@ impl<R: Real> Session<R> {
         answer
     }
 
+    /// The answer to a report request: the counters as they stand.
+    pub fn report_answer(&self) -> BoardFrame<R> {
+        BoardFrame::Report(self.report)
+    }
+
     fn handle(&mut self, frame: Result<&mut [u8], FrameError>) -> BoardFrame<R> {
         let message = match frame.and_then(decode_frame::<HostFrame<R>>) {
             Ok(m) => m,
@@ -79,7 +84,7 @@ impl<R: Real> Session<R> {
                     Err(e) => BoardFrame::Error(LinkError::Tick(e)),
                 }
             }
-            HostFrame::Report => BoardFrame::Report(self.report),
+            HostFrame::Report => self.report_answer(),
         }
     }
 }

@@ -1,0 +1,59 @@
+//! The control loop's link: raw bytes, split into frames at their zero
+//! bytes as the board's UART collects them, answered by a session; and the
+//! same bytes as the body of a frame with a valid CRC, so that mutations
+//! reach postcard's decoding, the types' validation and the controller.
+//! Nothing panics; every frame gets exactly one answer; an output never
+//! comes before a run has started.
+#![no_main]
+
+use firmware::session::Session;
+use intent_core::frame::{FrameBuffer, crc32};
+use intent_core::link::BoardFrame;
+use libfuzzer_sys::fuzz_target;
+
+fn answer_all(bytes: &[u8]) {
+    let mut s = Session::<f32>::new();
+    let mut buffer = FrameBuffer::<1024>::new();
+    let (mut frames, mut started) = (0u32, false);
+    for &b in bytes {
+        if let Some(f) = buffer.push(b) {
+            frames += 1;
+            match s.answer(f) {
+                BoardFrame::Started { .. } => started = true,
+                BoardFrame::Output(_) => assert!(started, "an output before any start"),
+                BoardFrame::Error(_) | BoardFrame::Report(_) => {}
+            }
+        }
+    }
+    let BoardFrame::Report(r) = s.report_answer() else {
+        unreachable!()
+    };
+    assert!(r.ticks + r.rejected <= frames);
+}
+
+fuzz_target!(|data: &[u8]| {
+    answer_all(data);
+    // Structured: body ++ crc32(body) as a postcard varint, COBS-framed.
+    let mut plain = data.to_vec();
+    let mut crc = crc32(data);
+    loop {
+        let byte = (crc & 0x7f) as u8;
+        crc >>= 7;
+        if crc == 0 {
+            plain.push(byte);
+            break;
+        }
+        plain.push(byte | 0x80);
+    }
+    let mut framed = vec![0u8; plain.len() + plain.len() / 254 + 2];
+    let n = postcard::ser_flavors::Cobs::try_new(postcard::ser_flavors::Slice::new(&mut framed))
+        .ok()
+        .and_then(|mut f| {
+            use postcard::ser_flavors::Flavor;
+            f.try_extend(&plain).ok()?;
+            f.finalize().ok().map(|s| s.len())
+        });
+    if let Some(n) = n {
+        answer_all(&framed[..n]);
+    }
+});
