@@ -36,6 +36,14 @@ impl<R: Real> Running<R> {
         }
     }
 
+    /// The controller's configuration.
+    pub fn config(&self) -> &intent_core::ControllerConfig<R> {
+        match self {
+            Running::Point(c) => c.config(),
+            Running::Arm(c) => c.config(),
+        }
+    }
+
     /// One tick on a recorded state; a state of the wrong kind is rejected.
     pub fn tick(
         &mut self,

@@ -51,6 +51,11 @@ impl<R: Real> Session<R> {
         answer
     }
 
+    /// The run's control period `dt` (s), when a run has started.
+    pub fn control_period(&self) -> Option<R> {
+        self.run.as_ref().map(|r| r.config().dt)
+    }
+
     /// The answer to a report request: the counters as they stand.
     pub fn report_answer(&self) -> BoardFrame<R> {
         BoardFrame::Report(self.report)

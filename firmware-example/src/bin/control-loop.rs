@@ -1,5 +1,6 @@
 //! The control-loop application: the controller as a wheelchair or arm
-//! controller runs it. A periodic task at the control period (SysTick, 10 Hz)
+//! controller runs it. A periodic task at the control period (SysTick; the
+//! run's `dt`, 10 Hz in the studies)
 //! reads one input frame from the UART (the first of a run carries the
 //! goals, modes and configuration; the others the user's command and the
 //! robot's state), answers with one output frame, and counts deadline
@@ -27,8 +28,9 @@ mod target {
     use intent_core::frame::{FrameBuffer, encode_frame};
     use intent_core::link::{BoardFrame, LinkError};
 
-    /// The control period: 100 ms, the studies' `dt`.
-    const PERIOD: u64 = clock::TIMER_HZ as u64 / 10;
+    /// The control period before any run has started: 100 ms, the
+    /// studies' `dt`. A run's own `dt` replaces it.
+    const DEFAULT_PERIOD: u64 = clock::TIMER_HZ as u64 / 10;
 
     #[entry]
     fn main() -> ! {
@@ -46,6 +48,7 @@ mod target {
         let mut scratch = [0u8; 192];
         let mut output = [0u8; 200];
         let mut period_start = clock::now();
+        let mut period = DEFAULT_PERIOD;
         loop {
             while clock::now() < period_start {
                 cortex_m::asm::wfi();
@@ -57,6 +60,12 @@ mod target {
                 }
             };
             let is_tick = matches!(answer, BoardFrame::Output(_));
+            if matches!(answer, BoardFrame::Started { .. })
+                && let Some(dt) = session.control_period()
+            {
+                // dt is validated positive and finite; the cast saturates.
+                period = ((dt * clock::TIMER_HZ as f32) as u64).max(1);
+            }
             if matches!(answer, BoardFrame::Report(_)) {
                 session.report.stack_high_water = board::stack_high_water() as u32;
             }
@@ -82,14 +91,14 @@ mod target {
                 r.worst_tick_counts = r
                     .worst_tick_counts
                     .max(u32::try_from(work).unwrap_or(u32::MAX));
-                if work > PERIOD {
+                if work > period {
                     r.deadline_misses = r.deadline_misses.wrapping_add(1);
                 }
             }
             // The next period; after an overrun, the first one not yet begun.
-            period_start += PERIOD;
-            while period_start + PERIOD <= t_out {
-                period_start += PERIOD;
+            period_start += period;
+            while period_start + period <= t_out {
+                period_start += period;
             }
         }
     }
