@@ -240,7 +240,17 @@ impl Study for PointStudy {
 
     fn protocol(&self) -> String {
         let c = &self.config;
-        format!(
+        let on_board = self.board.as_ref().map_or(String::new(), |b| {
+            format!(
+                " The controller ran in f32 on an emulated {} ({}, QEMU `{}`), fed over its {}; mode selection sliced to {} projection steps per tick.",
+                b.target.cpu(),
+                b.target.triple(),
+                b.target.machine(),
+                b.target.uart(),
+                c.controller.selection_budget
+            )
+        });
+        let text = format!(
             "Preset `{:?}`, seed {}, {} trials per space; every condition on every trial; {} steps of {} s at most, mode selection every {} steps; user `{:?}`; stop rule `{:?}`.",
             c.preset,
             c.seed,
@@ -250,7 +260,8 @@ impl Study for PointStudy {
             c.controller.select_every,
             c.world.user,
             c.world.stop
-        )
+        );
+        text + &on_board
     }
 }
 
