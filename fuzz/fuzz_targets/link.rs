@@ -7,7 +7,7 @@
 #![no_main]
 
 use firmware::session::Session;
-use intent_core::frame::{FrameBuffer, crc32};
+use intent_core::frame::FrameBuffer;
 use intent_core::link::BoardFrame;
 use libfuzzer_sys::fuzz_target;
 
@@ -33,27 +33,8 @@ fn answer_all(bytes: &[u8]) {
 
 fuzz_target!(|data: &[u8]| {
     answer_all(data);
-    // Structured: body ++ crc32(body) as a postcard varint, COBS-framed.
-    let mut plain = data.to_vec();
-    let mut crc = crc32(data);
-    loop {
-        let byte = (crc & 0x7f) as u8;
-        crc >>= 7;
-        if crc == 0 {
-            plain.push(byte);
-            break;
-        }
-        plain.push(byte | 0x80);
-    }
-    let mut framed = vec![0u8; plain.len() + plain.len() / 254 + 2];
-    let n = postcard::ser_flavors::Cobs::try_new(postcard::ser_flavors::Slice::new(&mut framed))
-        .ok()
-        .and_then(|mut f| {
-            use postcard::ser_flavors::Flavor;
-            f.try_extend(&plain).ok()?;
-            f.finalize().ok().map(|s| s.len())
-        });
-    if let Some(n) = n {
-        answer_all(&framed[..n]);
+    // Structured: the same bytes as the body of a CRC-valid frame.
+    if let Some(bytes) = fuzz_input::crc_framed(data) {
+        answer_all(&bytes);
     }
 });

@@ -212,3 +212,30 @@ pub fn check_output<R: intent_core::Real>(
     assert!((0.0..=1.0).contains(&a), "alpha {a}");
     assert!(out.command.iter().all(|x| x.r_is_finite()));
 }
+
+/// `body` as one frame with a valid CRC: `body ++ crc32(body)` (the CRC as
+/// a postcard varint), COBS-framed with its zero terminator, so that
+/// mutations get past the checksum into decoding and validation. `None`
+/// when the encoder refuses it.
+pub fn crc_framed(body: &[u8]) -> Option<Vec<u8>> {
+    let mut plain = body.to_vec();
+    let mut crc = intent_core::frame::crc32(body);
+    loop {
+        let byte = (crc & 0x7f) as u8;
+        crc >>= 7;
+        if crc == 0 {
+            plain.push(byte);
+            break;
+        }
+        plain.push(byte | 0x80);
+    }
+    let mut framed = vec![0u8; plain.len() + plain.len() / 254 + 2];
+    let mut f =
+        postcard::ser_flavors::Cobs::try_new(postcard::ser_flavors::Slice::new(&mut framed))
+            .ok()?;
+    use postcard::ser_flavors::Flavor;
+    f.try_extend(&plain).ok()?;
+    let n = f.finalize().ok()?.len();
+    framed.truncate(n);
+    Some(framed)
+}
