@@ -8,7 +8,11 @@
 //! or truncated frame fails to decode or fails its check; the replayer
 //! reports it and stops.
 
-use crate::{Command, ControllerConfig, GoalSet, ModeSet, Pose, Real, Space, TickOutput};
+use crate::arm::{Arm, Joints, mico};
+use crate::{
+    Command, ConfigError, Controller, ControllerConfig, GoalSet, ModeSet, PointRobot, Pose,
+    PoseError, Real, Space, TickError, TickOutput,
+};
 
 /// Which kinematics model a run used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,6 +87,88 @@ pub enum TraceFrame<R: Real> {
     Tick(TraceTick<R>),
     /// End of the file.
     End(TraceEnd),
+}
+
+/// The controller a [`TraceHeader`] (or a link's start frame) describes: a
+/// point robot or the MICO arm, ticked on states of the matching kind. Every
+/// replayer and control loop builds its controller through this one type, so
+/// a header means the same controller everywhere.
+#[derive(Debug, Clone)]
+pub enum Running<R: Real> {
+    /// Point robot.
+    Point(Controller<R, PointRobot>),
+    /// Kinova MICO.
+    Arm(Controller<R, Arm<R, 6>>),
+}
+
+impl<R: Real> Running<R> {
+    /// Builds the controller a trace header describes; a robot whose start
+    /// state is of the other kind is [`ConfigError::Mismatch`].
+    pub fn new(h: TraceHeader<R>) -> Result<Self, ConfigError> {
+        let mode = usize::from(h.initial_mode);
+        match (h.robot, h.start) {
+            (TraceRobot::Point(space), TraceState::Pose(start)) => Controller::new(
+                PointRobot { space },
+                h.config,
+                h.goals,
+                h.modes,
+                mode,
+                &start,
+            )
+            .map(Running::Point),
+            (TraceRobot::Mico, TraceState::Joints(q)) => {
+                Controller::new(mico(), h.config, h.goals, h.modes, mode, &Joints::from(q))
+                    .map(Running::Arm)
+            }
+            _ => Err(ConfigError::Mismatch),
+        }
+    }
+
+    /// The controller's configuration.
+    pub fn config(&self) -> &ControllerConfig<R> {
+        match self {
+            Running::Point(c) => c.config(),
+            Running::Arm(c) => c.config(),
+        }
+    }
+
+    /// One tick on a recorded state; a state of the wrong kind is rejected
+    /// as [`PoseError::SpaceMismatch`] and changes nothing.
+    pub fn tick(
+        &mut self,
+        user: &Command<R>,
+        state: &TraceState<R>,
+    ) -> Result<TickOutput<R>, TickError> {
+        match (self, state) {
+            (Running::Point(c), TraceState::Pose(x)) => c.tick(user, x),
+            (Running::Arm(c), TraceState::Joints(q)) => c.tick(user, &Joints::from(*q)),
+            _ => Err(TickError::State(PoseError::SpaceMismatch)),
+        }
+    }
+
+    /// Sets the mode by hand; out of range is rejected and changes nothing.
+    pub fn set_mode(&mut self, mode: usize) -> Result<(), crate::ModeError> {
+        match self {
+            Running::Point(c) => c.set_mode(mode),
+            Running::Arm(c) => c.set_mode(mode),
+        }
+    }
+
+    /// The current mode's index.
+    pub fn mode(&self) -> usize {
+        match self {
+            Running::Point(c) => c.mode(),
+            Running::Arm(c) => c.mode(),
+        }
+    }
+
+    /// The current goal distribution.
+    pub fn distribution(&self) -> &crate::GoalDistribution<R> {
+        match self {
+            Running::Point(c) => c.distribution(),
+            Running::Arm(c) => c.distribution(),
+        }
+    }
 }
 
 /// The first field in which two tick outputs differ, comparing floats by

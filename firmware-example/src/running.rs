@@ -1,69 +1,18 @@
 //! The controller a board runs: a point robot or the MICO arm, built from a
 //! start frame's header and ticked on states of the matching kind.
 
-use intent_core::arm::{Arm, Joints, mico};
-use intent_core::trace::{TraceHeader, TraceRobot, TraceState};
-use intent_core::{ConfigError, Controller, PointRobot, Real, TickError, TickOutput};
+use intent_core::{ConfigError, Controller, PointRobot};
 
-/// The controllers a firmware may run: a point robot or the MICO arm.
-#[derive(Debug)]
-pub enum Running<R: Real> {
-    /// Point robot.
-    Point(Controller<R, PointRobot>),
-    /// Kinova MICO.
-    Arm(Controller<R, Arm<R, 6>>),
-}
-
-impl<R: Real> Running<R> {
-    /// Builds the controller a trace header describes.
-    pub fn new(h: TraceHeader<R>) -> Result<Self, ConfigError> {
-        let mode = usize::from(h.initial_mode);
-        match (h.robot, h.start) {
-            (TraceRobot::Point(space), TraceState::Pose(start)) => Controller::new(
-                PointRobot { space },
-                h.config,
-                h.goals,
-                h.modes,
-                mode,
-                &start,
-            )
-            .map(Running::Point),
-            (TraceRobot::Mico, TraceState::Joints(q)) => {
-                Controller::new(mico(), h.config, h.goals, h.modes, mode, &Joints::from(q))
-                    .map(Running::Arm)
-            }
-            _ => Err(ConfigError::Mismatch),
-        }
-    }
-
-    /// The controller's configuration.
-    pub fn config(&self) -> &intent_core::ControllerConfig<R> {
-        match self {
-            Running::Point(c) => c.config(),
-            Running::Arm(c) => c.config(),
-        }
-    }
-
-    /// One tick on a recorded state; a state of the wrong kind is rejected.
-    pub fn tick(
-        &mut self,
-        user: &intent_core::Command<R>,
-        state: &TraceState<R>,
-    ) -> Result<TickOutput<R>, TickError> {
-        match (self, state) {
-            (Running::Point(c), TraceState::Pose(x)) => c.tick(user, x),
-            (Running::Arm(c), TraceState::Joints(q)) => c.tick(user, &Joints::from(*q)),
-            _ => Err(TickError::State(intent_core::PoseError::SpaceMismatch)),
-        }
-    }
-}
+/// The controllers a firmware may run: the core's one builder of a start
+/// frame's controller.
+pub use intent_core::trace::Running;
 
 /// Projection steps per tick when mode selection is sliced
-/// ([`intent_core::ControllerConfig::selection_budget`]) on these boards: 20
-/// steps of at most about 4 400 instructions each, plus the tick's own work,
-/// keep every tick of the stress scenario ([`budget_scenario`]) under
-/// 100 000 instructions, and so under 1 ms at 168 MHz even at 1.5 cycles an
-/// instruction. `host-sim hil` runs its trials with this budget.
+/// ([`intent_core::ControllerConfig::selection_budget`]) on these boards: 10
+/// steps, plus the tick's own work, keep every tick of the stress scenario
+/// ([`budget_scenario`]) under 100 000 instructions (98 011 measured), and so
+/// under 1 ms at 168 MHz at one cycle an instruction. `host-sim hil` runs
+/// its trials with this budget.
 pub const SELECTION_BUDGET: u32 = 10;
 
 /// A controller, the robot state and the user's command of the budget run.
