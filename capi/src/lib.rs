@@ -324,3 +324,6 @@ pub unsafe extern "C" fn intent_trace_decode(
 /// `intent64_`.
 #[cfg(feature = "f64")]
 pub mod f64_api;
+
+#[cfg(all(test, feature = "f64"))]
+mod tests;
