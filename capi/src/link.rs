@@ -111,6 +111,11 @@ const HOST_SCRATCH: usize = 1024;
 /// The largest plain encoding of a board answer: an f64 output with eight
 /// goals is about 130 bytes.
 const BOARD_SCRATCH: usize = 256;
+/// A frame of `n` plain bytes and its CRC: COBS adds a byte per 254 and
+/// the terminating zero.
+const fn frame_room(n: usize) -> usize {
+    n + 5 + n / 254 + 2
+}
 
 fn status(r: Result<(), IntentStatus>) -> IntentStatus {
     r.err().unwrap_or(IntentStatus::Ok)
@@ -163,25 +168,30 @@ fn zero_state<R: Real>() -> IntentState<R> {
 }
 
 /// Encodes `message` into the caller's buffer; the frame's length goes to
-/// `written`.
+/// `written`. The frame is built aside and copied only when it fits, so a
+/// refused call writes nothing.
 ///
 /// # Safety
 /// `out` must point to `capacity` writable bytes; `written` to a `size_t`.
-unsafe fn encode<T: Serialize, const SCRATCH: usize>(
+unsafe fn encode<T: Serialize, const SCRATCH: usize, const FRAME: usize>(
     message: &T,
     out: *mut u8,
     capacity: usize,
     written: *mut usize,
 ) -> Result<(), IntentStatus> {
     let written = output(written)?;
+    let mut scratch = [0u8; SCRATCH];
+    let mut frame = [0u8; FRAME];
+    let frame =
+        encode_frame(message, &mut scratch, &mut frame).map_err(|_| IntentStatus::FrameTooLarge)?;
+    if frame.len() > capacity {
+        return Err(IntentStatus::BufferTooSmall);
+    }
     // SAFETY: the caller's contract.
     let buffer = unsafe { bytes_mut(out, capacity)? };
-    let mut scratch = [0u8; SCRATCH];
-    let n = encode_frame(message, &mut scratch, buffer)
-        .map_err(|_| IntentStatus::BufferTooSmall)?
-        .len();
+    buffer[..frame.len()].copy_from_slice(frame);
     // SAFETY: checked by `output`; the caller's contract.
-    unsafe { write(written, n) };
+    unsafe { write(written, frame.len()) };
     Ok(())
 }
 
@@ -208,7 +218,9 @@ pub unsafe fn encode_host<R: Real>(
             _ => return Err(IntentStatus::BadEnum),
         };
         // SAFETY: the caller's contract.
-        unsafe { encode::<_, HOST_SCRATCH>(&frame, out, capacity, written) }
+        unsafe {
+            encode::<_, HOST_SCRATCH, { frame_room(HOST_SCRATCH) }>(&frame, out, capacity, written)
+        }
     })())
 }
 
@@ -270,7 +282,11 @@ pub unsafe fn encode_board<R: Real>(
             _ => return Err(IntentStatus::BadEnum),
         };
         // SAFETY: the caller's contract.
-        unsafe { encode::<_, BOARD_SCRATCH>(&frame, out, capacity, written) }
+        unsafe {
+            encode::<_, BOARD_SCRATCH, { frame_room(BOARD_SCRATCH) }>(
+                &frame, out, capacity, written,
+            )
+        }
     })())
 }
 

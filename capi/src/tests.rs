@@ -476,3 +476,40 @@ fn the_default_config_is_the_papers() {
         Inference::<f32>::paper_bayes()
     );
 }
+
+#[test]
+fn the_documented_example_frame_is_what_the_core_sends() {
+    // docs/link-protocol.md, "A worked example": the f32 tick request of an
+    // R2 robot at the origin whose user pushes +0.2 along x.
+    let mut user = Command::<f32>::zeros();
+    user[0] = 0.2;
+    let tick = intent_core::link::HostFrame::Tick {
+        user,
+        state: TraceState::Pose(Pose::R2(Vector2::new(0.0, 0.0))),
+    };
+    let plain = postcard::to_allocvec(&tick).unwrap();
+    let mut want = std::vec![0x01];
+    want.extend(0.2f32.to_le_bytes());
+    want.extend([0u8; 20]);
+    want.extend([0x00, 0x00]);
+    want.extend([0u8; 8]);
+    assert_eq!(plain, want);
+    // Python's zlib.crc32 of the same 35 bytes.
+    assert_eq!(intent_core::frame::crc32(&plain), 0xAEFD_857A);
+    let (mut scratch, mut out) = ([0u8; 128], [0u8; 128]);
+    let frame = intent_core::frame::encode_frame(&tick, &mut scratch, &mut out).unwrap();
+    // The message, the CRC as a varint (FA 8A F6 F7 0A), COBS-stuffed: each
+    // zero replaced by the distance to the next, then the frame's one zero.
+    let mut cobs = std::vec![0x06, 0x01, 0xCD, 0xCC, 0x4C, 0x3E];
+    cobs.extend([0x01; 29]);
+    cobs.extend([0x06, 0xFA, 0x8A, 0xF6, 0xF7, 0x0A, 0x00]);
+    assert_eq!(frame, &cobs[..]);
+    // An SE(3) rotation travels column by column.
+    let r = nalgebra::Matrix3::new(1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0);
+    let bytes = postcard::to_allocvec(&r).unwrap();
+    let columns: Vec<u8> = [1.0f32, 4.0, 7.0, 2.0, 5.0, 8.0, 3.0, 6.0, 9.0]
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    assert_eq!(bytes, columns);
+}
