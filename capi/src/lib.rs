@@ -58,7 +58,7 @@ pub mod types;
 
 use controller::IntentController;
 use link::{IntentBoardMessage, IntentHostMessage, IntentTraceMessage};
-pub use status::IntentStatus;
+pub use status::{IntentStatus, intent_status_str};
 use types::{IntentConfig, IntentOutput, IntentPose, IntentStart, IntentState};
 
 /// The most goals a controller holds.

@@ -495,9 +495,9 @@ fn the_documented_example_frame_is_what_the_core_sends() {
     want.extend([0u8; 8]);
     assert_eq!(plain, want);
     // Python's zlib.crc32 of the same 35 bytes.
-    assert_eq!(intent_core::frame::crc32(&plain), 0xAEFD_857A);
+    assert_eq!(frame::crc32(&plain), 0xAEFD_857A);
     let (mut scratch, mut out) = ([0u8; 128], [0u8; 128]);
-    let frame = intent_core::frame::encode_frame(&tick, &mut scratch, &mut out).unwrap();
+    let frame = frame::encode_frame(&tick, &mut scratch, &mut out).unwrap();
     // The message, the CRC as a varint (FA 8A F6 F7 0A), COBS-stuffed: each
     // zero replaced by the distance to the next, then the frame's one zero.
     let mut cobs = std::vec![0x06, 0x01, 0xCD, 0xCC, 0x4C, 0x3E];

@@ -47,8 +47,11 @@ pub mod uart {
         pub const IRQ: u32 = 5;
 
         pub fn init() {
-            // 8 data bits, FIFOs on; UART, transmitter and receiver enabled.
-            super::super::write(LCRH, 0x70);
+            // 8 data bits, FIFOs left off: QEMU's PL011 empties its receive
+            // FIFO whenever FEN changes, so switching it on here could drop
+            // a byte the host sent before this line ran (seen as a corrupt
+            // first frame under load). UART, transmitter, receiver on.
+            super::super::write(LCRH, 0x60);
             super::super::write(CR, 0x301);
         }
         pub fn arm_rx_interrupt(on: bool) {
