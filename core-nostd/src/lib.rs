@@ -36,6 +36,9 @@
 //!
 //! ## Where each equation lives
 //!
+//! "SPEC §n" in this crate's documentation is section n of the
+//! repository's specification, `docs/spec.md`.
+//!
 //! | SPEC | equation | item |
 //! |---|---|---|
 //! | §2 | `Vert(U^m)` | [`ControlMode::vertex`] |
