@@ -49,6 +49,7 @@
 //! | §4 GRD | maximum potential | [`select_mode`] |
 //! | §4 ties | relative tolerance | [`selection::choose`] |
 //! | §11 | ADA: information while uncertain, GRD once confident | [`SelectionScheme::Adaptive`] |
+//! | §12 | settled dimensions, candidate modes | [`settle::SettleFilter`] |
 //! | §5 | potential field, `alpha`, `u_f` | [`Autonomy::command`], [`AlphaRamp::alpha`], [`blend::blend`] |
 //! | §7 | DH FK, Jacobian, DLS IK | [`arm::Arm::forward`], [`arm::Arm::jacobian`], [`arm::Arm::joint_rates`] |
 //! | §8 | golden-trace frames | [`trace`], on the wire as [`frame`]s |
@@ -131,6 +132,7 @@ pub mod real;
 pub mod rotation;
 pub mod sampling;
 pub mod selection;
+pub mod settle;
 pub mod trace;
 
 pub use blend::{AlphaRamp, Autonomy, BlendError};
