@@ -615,6 +615,11 @@ typedef struct intent_selection {
    * ADA: greedy once `max p >= adaptive_confidence / n_goals` (default 1.2).
    */
   float adaptive_confidence;
+  /**
+   * 1: stall-aware selection (score only the modes with an unsettled
+   * dimension, the schemes `<S>-S`); 0: the paper's (default).
+   */
+  uint8_t stall_aware;
 } intent_selection;
 
 /**
@@ -1037,6 +1042,11 @@ typedef struct intent64_selection {
    * ADA: greedy once `max p >= adaptive_confidence / n_goals` (default 1.2).
    */
   double adaptive_confidence;
+  /**
+   * 1: stall-aware selection (score only the modes with an unsettled
+   * dimension, the schemes `<S>-S`); 0: the paper's (default).
+   */
+  uint8_t stall_aware;
 } intent64_selection;
 
 /**
@@ -1435,6 +1445,26 @@ enum intent_status intent_mode(struct intent_controller *controller,
                                uint8_t *out);
 
 /**
+ * The user pressed the mode button: the controller moves to the next mode
+ * cyclically (its index goes to `out`), settles the dimensions of the mode
+ * left (read by stall-aware selection) and drops a selection under way.
+ *
+ * # Safety
+ * `controller` as for `intent_tick`; `out` must point to one writable byte.
+ */
+enum intent_status intent_request_switch(struct intent_controller *controller,
+                                         uint8_t *out);
+
+/**
+ * The settled dimensions (bit `k` for dimension `k`), into `out`.
+ *
+ * # Safety
+ * `controller` as for `intent_tick`; `out` must point to one writable byte.
+ */
+enum intent_status intent_settled(struct intent_controller *controller,
+                                  uint8_t *out);
+
+/**
  * Encodes a host request as one frame (ending in its zero byte) into
  * `out` (`capacity` bytes); its length goes to `written`.
  *
@@ -1619,6 +1649,30 @@ enum intent_status intent64_set_mode(struct intent_controller *controller,
  */
 enum intent_status intent64_mode(struct intent_controller *controller,
                                  uint8_t *out);
+#endif
+
+#if defined(INTENT_F64)
+/**
+ * The user pressed the mode button: the controller moves to the next mode
+ * cyclically (its index goes to `out`), settles the dimensions of the mode
+ * left (read by stall-aware selection) and drops a selection under way.
+ *
+ * # Safety
+ * `controller` as for `intent64_tick`; `out` must point to one writable byte.
+ */
+enum intent_status intent64_request_switch(struct intent_controller *controller,
+                                           uint8_t *out);
+#endif
+
+#if defined(INTENT_F64)
+/**
+ * The settled dimensions (bit `k` for dimension `k`), into `out`.
+ *
+ * # Safety
+ * `controller` as for `intent64_tick`; `out` must point to one writable byte.
+ */
+enum intent_status intent64_settled(struct intent_controller *controller,
+                                    uint8_t *out);
 #endif
 
 #if defined(INTENT_F64)

@@ -305,3 +305,42 @@ pub unsafe fn mode<R: Precision>(c: *mut IntentController, out: *mut u8) -> Inte
         })()
     })
 }
+
+/// The mode button: the next mode; its index into `out`.
+///
+/// # Safety
+/// The contract of the exported functions taking a controller.
+pub unsafe fn request_switch<R: Precision>(c: *mut IntentController, out: *mut u8) -> IntentStatus {
+    // SAFETY: the caller's contract, forwarded.
+    status(unsafe {
+        (|| {
+            let running = controller::<R>(c)?;
+            let out = output(out)?;
+            let next = match running {
+                Running::Point(c) => c.request_switch(),
+                Running::Arm(c) => c.request_switch(),
+            };
+            write(out, next as u8);
+            Ok(())
+        })()
+    })
+}
+
+/// The settled dimensions, bit `k` for dimension `k`, into `out`.
+///
+/// # Safety
+/// The contract of the exported functions taking a controller.
+pub unsafe fn settled<R: Precision>(c: *mut IntentController, out: *mut u8) -> IntentStatus {
+    // SAFETY: the caller's contract, forwarded.
+    status(unsafe {
+        (|| {
+            let bits = match controller::<R>(c)? {
+                Running::Point(c) => c.settled(),
+                Running::Arm(c) => c.settled(),
+            };
+            let out = output(out)?;
+            write(out, bits);
+            Ok(())
+        })()
+    })
+}

@@ -244,6 +244,34 @@ pub unsafe extern "C" fn intent_mode(
     unsafe { controller::mode::<f32>(controller, out) }
 }
 
+/// The user pressed the mode button: the controller moves to the next mode
+/// cyclically (its index goes to `out`), settles the dimensions of the mode
+/// left (read by stall-aware selection) and drops a selection under way.
+///
+/// # Safety
+/// `controller` as for `intent_tick`; `out` must point to one writable byte.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn intent_request_switch(
+    controller: *mut IntentController,
+    out: *mut u8,
+) -> IntentStatus {
+    // SAFETY: the contract above.
+    unsafe { controller::request_switch::<f32>(controller, out) }
+}
+
+/// The settled dimensions (bit `k` for dimension `k`), into `out`.
+///
+/// # Safety
+/// `controller` as for `intent_tick`; `out` must point to one writable byte.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn intent_settled(
+    controller: *mut IntentController,
+    out: *mut u8,
+) -> IntentStatus {
+    // SAFETY: the contract above.
+    unsafe { controller::settled::<f32>(controller, out) }
+}
+
 /// Encodes a host request as one frame (ending in its zero byte) into
 /// `out` (`capacity` bytes); its length goes to `written`.
 ///

@@ -146,7 +146,7 @@ fn status_values_are_distinct_and_stable() {
         assert_eq!(IntentStatus::from_raw(s as u32), Some(s));
     }
     assert_eq!(IntentStatus::from_raw(15), None);
-    let unknown = status::intent_status_str(9999);
+    let unknown = intent_status_str(9999);
     // SAFETY: a static NUL-terminated string.
     let unknown = unsafe { core::ffi::CStr::from_ptr(unknown) };
     assert_eq!(unknown.to_str().unwrap(), "unknown status");
@@ -197,6 +197,7 @@ fn headers<R: Real>() -> Vec<TraceHeader<R>> {
             };
         }
         config.sampling_seed = 0xDEAD_BEEF_0000 + i as u64;
+        config.selection.stall_aware = i % 2 == 1;
         config.rotation_length = l(0.2);
         config.selection_budget = 10;
         let (robot, goals, start, modes) = match i % 3 {

@@ -218,6 +218,9 @@ pub struct IntentSelection<R> {
     pub adaptive_metric: u32,
     /// ADA: greedy once `max p >= adaptive_confidence / n_goals` (default 1.2).
     pub adaptive_confidence: R,
+    /// 1: stall-aware selection (score only the modes with an unsettled
+    /// dimension, the schemes `<S>-S`); 0: the paper's (default).
+    pub stall_aware: u8,
 }
 
 /// Everything a controller is configured with. `intent_config_default()`
@@ -561,6 +564,7 @@ impl<R: Real> IntentSelection<R> {
             },
             adaptive_metric: metric_of(self.adaptive_metric)?,
             adaptive_confidence: self.adaptive_confidence,
+            stall_aware: flag(self.stall_aware)?,
         })
     }
 
@@ -596,6 +600,7 @@ impl<R: Real> IntentSelection<R> {
             sampled_horizon_steps: steps,
             adaptive_metric: metric_value(s.adaptive_metric),
             adaptive_confidence: s.adaptive_confidence,
+            stall_aware: u8::from(s.stall_aware),
         }
     }
 }

@@ -8,6 +8,7 @@ use crate::sampling::SplitMix64;
 use crate::selection::{
     SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
 };
+use crate::settle::SettleFilter;
 use crate::{
     Command, DistributionError, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS,
     ModeError, ModeSet, Real,
@@ -219,6 +220,8 @@ pub struct Controller<R: Real, K: Kinematics<R>> {
     /// `None` when `rotation_length` is 1 (nothing to weigh).
     weights: Option<Command<R>>,
     job: Option<SelectionJob<R, K::State>>,
+    /// The settled dimensions (read only when `stall_aware`).
+    settle: SettleFilter<R>,
 }
 
 impl<R: Real, K: Kinematics<R>> Controller<R, K> {
@@ -280,6 +283,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             weights: (config.rotation_length != R::one())
                 .then(|| dimension_weights(space, config.rotation_length)),
             job: None,
+            settle: SettleFilter::new(config.user_limit),
         })
     }
 
@@ -293,11 +297,9 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         self.kinematics.validate(state).map_err(TickError::State)?;
         let n_dims = self.modes.n_dims();
         let lim = self.config.user_limit;
+        let active = self.modes.get(usize::from(self.mode));
         // The mode index is always valid; an impossible miss sends nothing.
-        let mut u = self
-            .modes
-            .get(usize::from(self.mode))
-            .map_or(Command::zeros(), |m| m.restrict(u_h));
+        let mut u = active.map_or(Command::zeros(), |m| m.restrict(u_h));
         for x in u.iter_mut() {
             *x = x.r_max(-lim).r_min(lim);
         }
@@ -333,6 +335,10 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             None => u_r,
         };
         let command = blend(alpha, &u_r, &u);
+        let stall_aware = self.config.selection.stall_aware;
+        if stall_aware && let Some(m) = active {
+            self.settle.observe(m, &u, &command);
+        }
 
         // The tick's own index (the count before it): no subtraction, so no
         // overflow after 2^32 ticks (the count then wraps to 0 and the
@@ -341,13 +347,19 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         self.ticks = self.ticks.wrapping_add(1);
         let every = u32::from(self.config.select_every);
         if every > 0 && index.is_multiple_of(every) && self.job.is_none() {
-            self.job = Some(SelectionJob::new(
+            let job = SelectionJob::new(
                 self.config.scheme,
                 self.p,
                 *state,
                 usize::from(self.mode),
                 SplitMix64::stream(self.config.sampling_seed, u64::from(self.ticks)),
-            ));
+            );
+            self.job = Some(if stall_aware {
+                self.settle.close_window(n_dims);
+                job.among(self.settle.candidates(&self.modes))
+            } else {
+                job
+            });
         }
         let mut mode_changed = false;
         if let Some(choice) = self.run_selection() {
@@ -404,6 +416,26 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         }
         self.mode = mode as u8;
         Ok(())
+    }
+
+    /// The user pressed the mode button: the next mode, cyclically. The
+    /// dimensions of the mode left are settled (SPEC §12; read by
+    /// stall-aware selection), and a selection under way is dropped, so the
+    /// user's choice holds until the next one. Returns the new mode.
+    pub fn request_switch(&mut self) -> usize {
+        if let Some(m) = self.modes.get(usize::from(self.mode)) {
+            self.settle.switch_away(m);
+        }
+        let next = (usize::from(self.mode) + 1) % self.modes.len().max(1);
+        self.mode = next as u8;
+        self.job = None;
+        next
+    }
+
+    /// The settled dimensions, bit `k` for dimension `k` (always 0 unless
+    /// selection is stall-aware or the mode button was pressed).
+    pub fn settled(&self) -> u8 {
+        self.settle.settled()
     }
 
     /// The current mode's index.
@@ -553,6 +585,69 @@ mod tests {
         }
         assert_eq!(last.unwrap().mode, a.mode);
         assert!(last.unwrap().mode_changed);
+    }
+
+    /// Runs the paper's user toward goal 0 from `start` for `ticks` ticks;
+    /// the final pose.
+    fn drive(stall_aware: bool, start: Vector2<f64>, ticks: usize) -> (Pose<f64>, u8) {
+        // Goal 0 straight ahead along y; goal 1 beside it along x. x is
+        // already finished for a user who wants goal 0, but x is what
+        // separates the goals, so KL asks for x.
+        let goals = GoalSet::new(&[
+            Pose::R2(Vector2::new(0.3, 0.5)),
+            Pose::R2(Vector2::new(-0.3, 0.5)),
+        ])
+        .unwrap();
+        let mut cfg = ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl);
+        cfg.selection.stall_aware = stall_aware;
+        let mut x = Pose::R2(start);
+        let mut c = Controller::new(
+            PointRobot { space: Space::R2 },
+            cfg,
+            goals.clone(),
+            ModeSet::singles(2).unwrap(),
+            1,
+            &x,
+        )
+        .unwrap();
+        for _ in 0..ticks {
+            let mode = c.modes().get(c.mode()).unwrap();
+            let d = x.delta_to(&goals.poses()[0]).unwrap();
+            let mut u = Command::zeros();
+            for k in mode.dims() {
+                u[k] = if d[k] >= 0.0 { 0.2 } else { -0.2 };
+            }
+            let out = c.tick(&u, &x).unwrap();
+            x = x.step(&out.command, 0.1);
+        }
+        (x, c.settled())
+    }
+
+    #[test]
+    fn stall_aware_selection_leaves_a_finished_mode() {
+        // The paper's KL parks the user in x, where it oscillates about
+        // x = 0.3 (+-0.02), and y keeps the one step of the first tick (in
+        // the initial mode, before the first selection): SPEC §12's stall.
+        let (stalled, none) = drive(false, Vector2::new(0.3, 0.0), 40);
+        let Pose::R2(p) = stalled else { unreachable!() };
+        assert!((p[1] - 0.02).abs() < 1e-12, "y moved: {p:?}");
+        assert_eq!(none, 0);
+        // Stall-aware: the oscillation settles x within a window, only y is
+        // left to score, and the user walks to the goal's y.
+        let (moved, settled) = drive(true, Vector2::new(0.3, 0.0), 40);
+        let Pose::R2(q) = moved else { unreachable!() };
+        assert!(q[1] > 0.45, "y did not progress: {q:?}");
+        assert_eq!(settled & 0b01, 0b01);
+    }
+
+    #[test]
+    fn the_mode_button_moves_on_and_settles_the_mode_left() {
+        let (mut c, _) = controller();
+        assert_eq!(c.mode(), 0);
+        assert_eq!(c.request_switch(), 1);
+        assert_eq!(c.settled(), 0b01);
+        assert_eq!(c.request_switch(), 0);
+        assert_eq!(c.settled(), 0b11);
     }
 
     #[test]

@@ -178,6 +178,12 @@ pub struct SelectionParams<R: Real> {
     /// n_g` (times `n_g` like the alpha ramp's thresholds; 1.2 is the
     /// paper's `rho1`, where assistance can begin).
     pub adaptive_confidence: R,
+    /// Stall-aware selection (SPEC §12, the schemes `<S>-S`): score only the
+    /// modes that still have an unsettled dimension
+    /// ([`SettleFilter`](crate::settle::SettleFilter), read from the user's
+    /// commands). Off in the paper's schemes.
+    #[serde(default)]
+    pub stall_aware: bool,
 }
 
 impl<R: Real> SelectionParams<R> {
@@ -194,6 +200,7 @@ impl<R: Real> SelectionParams<R> {
             projection: ProjectionCommands::Vertices,
             adaptive_metric: InformationMetric::Kl,
             adaptive_confidence: R::lit(1.2),
+            stall_aware: false,
         }
     }
 
@@ -521,6 +528,9 @@ pub struct SelectionJob<R: Real, S: Copy> {
     rollout: Rollout<R>,
     /// The sampled-user projection's generator.
     rng: SplitMix64,
+    /// Bit `i`: mode `i` is scored; the others are not projected and score
+    /// NaN, which never wins (SPEC §12's candidates).
+    candidates: u16,
 }
 
 impl<R: Real, S: Copy> SelectionJob<R, S> {
@@ -549,6 +559,34 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             per_dim: [R::zero(); MAX_DIMS],
             rollout: Rollout::default(),
             rng: SplitMix64::new(seed),
+            candidates: u16::MAX,
+        }
+    }
+
+    /// The same job scoring only the modes of `candidates` (bit `i` for
+    /// mode `i`, as [`SettleFilter::candidates`](crate::settle::SettleFilter::candidates)
+    /// gives them); the others are not projected. With every bit set it is
+    /// the job [`new`](Self::new) made, bit for bit.
+    pub fn among(mut self, candidates: u16) -> Self {
+        self.candidates = candidates;
+        self
+    }
+
+    fn is_candidate(&self, mode: usize) -> bool {
+        mode < 16 && self.candidates & (1 << mode) != 0
+    }
+
+    /// Marks the scores of modes that are not candidates as NaN.
+    fn mask_scores(&mut self, n_modes: usize) {
+        if self.candidates == u16::MAX {
+            return;
+        }
+        for i in 0..n_modes {
+            if !self.is_candidate(i)
+                && let Some(s) = self.scores.get_mut(i)
+            {
+                *s = R::lit(f64::NAN);
+            }
         }
     }
 
@@ -600,6 +638,12 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                     let n_goals = ctx.goals.len();
                     match ctx.modes.get(self.outer) {
                         None => Some(scheme != SelectionScheme::Entropy),
+                        Some(_) if !self.is_candidate(self.outer) => {
+                            // Not projected; its NaN score is set below.
+                            self.outer += 1;
+                            self.inner = 0;
+                            continue;
+                        }
                         Some(m) if self.inner >= rollouts(&params.projection, m, n_goals) => {
                             if let Some(score) = self.scores.get_mut(self.outer) {
                                 let n = rollouts(&params.projection, m, n_goals).max(1);
@@ -674,6 +718,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 }
             };
             if let Some(maximise) = maximise {
+                self.mask_scores(n_modes);
                 let scores = self.scores.get(..n_modes).unwrap_or(&[]);
                 if self.scheme == SelectionScheme::Adaptive
                     && scheme != SelectionScheme::Greedy
@@ -681,6 +726,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 {
                     // No mode is more informative than another: make progress.
                     self.greedy(ctx);
+                    self.mask_scores(n_modes);
                     let scores = self.scores.get(..n_modes).unwrap_or(&[]);
                     let mode = choose(scores, self.current, true, params.tie_tolerance);
                     return Some(ModeChoice {
@@ -1257,6 +1303,50 @@ mod tests {
         let weighted = Evidence::gather(&weigh(&u, &w), &[weigh(&d, &w)], 3);
         assert!((raw.cos[0].unwrap() - 0.3 / 1.09f64.sqrt()).abs() < 1e-15);
         assert!((weighted.cos[0].unwrap() - 0.3 / 0.1f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn only_candidate_modes_are_scored() {
+        // The R2 scene: every scheme prefers mode 1 (y separates the goals).
+        // With mode 1 not a candidate, it scores NaN and mode 0 is chosen;
+        // with every mode a candidate the choice and scores are unchanged.
+        let (goals, state) = scene();
+        let p = GoalDistribution::uniform(2).unwrap();
+        let inference = Inference::paper_dnf();
+        let modes = ModeSet::singles(2).unwrap();
+        let ctx = SelectionContext {
+            kinematics: &PointRobot { space: Space::R2 },
+            goals: &goals,
+            inference: &inference,
+            dt: 0.1,
+            params: &SelectionParams::paper(),
+            modes: &modes,
+            greedy_scale: &[[1.0; MAX_DIMS]; MAX_GOALS],
+            weights: None,
+        };
+        let run = |job: SelectionJob<f64, Pose<f64>>| {
+            let mut job = job;
+            loop {
+                if let Some(c) = job.run(&ctx, u32::MAX) {
+                    return c;
+                }
+            }
+        };
+        for scheme in [
+            SelectionScheme::Kl,
+            SelectionScheme::Entropy,
+            SelectionScheme::Heuristic,
+        ] {
+            let all = run(SelectionJob::new(scheme, p, state, 0, 0));
+            assert_eq!(all.mode, 1, "{scheme:?}");
+            let same = run(SelectionJob::new(scheme, p, state, 0, 0).among(u16::MAX));
+            assert_eq!(same.mode, all.mode);
+            assert_eq!(same.scores[..2], all.scores[..2]);
+            let only_x = run(SelectionJob::new(scheme, p, state, 1, 0).among(0b01));
+            assert_eq!(only_x.mode, 0, "{scheme:?}");
+            assert!(only_x.scores[1].is_nan());
+            assert_eq!(only_x.scores[0].to_bits(), all.scores[0].to_bits());
+        }
     }
 
     #[test]

@@ -843,6 +843,25 @@ static void F(test_tick)(void)
     EXPECT_OK(N(mode)(m, &mode));
     check(mode == 0, "%s mode after refused set_mode: %u == 0", PREC, (unsigned)mode);
 
+    /* request_switch / settled: the mode button moves on cyclically (R2
+     * singles: 0 -> 1 -> 0) and settles each mode left (bit 0, then bits 0
+     * and 1); a fresh controller has nothing settled. */
+    F(build_r2)();
+    EXPECT_OK(N(settled)(m, &mode));
+    check(mode == 0, "%s settled at start: %u == 0", PREC, (unsigned)mode);
+    EXPECT_OK(N(request_switch)(m, &mode));
+    check(mode == 1, "%s request_switch from 0: %u == 1", PREC, (unsigned)mode);
+    EXPECT_OK(N(settled)(m, &mode));
+    check(mode == 1, "%s settled after leaving mode 0: %u == 0b01", PREC, (unsigned)mode);
+    EXPECT_OK(N(request_switch)(m, &mode));
+    check(mode == 0, "%s request_switch from 1: %u == 0", PREC, (unsigned)mode);
+    EXPECT_OK(N(settled)(m, &mode));
+    check(mode == 3, "%s settled after leaving mode 1: %u == 0b11", PREC, (unsigned)mode);
+    REJECT(INTENT_STATUS_NULL_POINTER, N(request_switch)(NULL, &mode));
+    REJECT(INTENT_STATUS_NULL_POINTER, N(request_switch)(m, NULL));
+    REJECT(INTENT_STATUS_NULL_POINTER, N(settled)(NULL, &mode));
+    REJECT(INTENT_STATUS_NULL_POINTER, N(settled)(m, NULL));
+
     /* A copy of the bytes is a copy of the controller: two ticks from the
      * same bytes give the same output, bit for bit. */
     F(build_r2)();
