@@ -158,13 +158,16 @@ fn columns<'a>(
 }
 
 /// The statistics of every group that has records. The compared schemes
-/// are the assisted conditions, GRD first; the no-assistance control has
-/// summaries and a success rate only.
+/// (omnibus tests, and one Holm family of paired tests against GRD) are
+/// the schemes without the stall-aware filter, GRD first; the stall-aware
+/// ones are tested against GRD in a Holm family of their own, so adding
+/// them changes nothing of the others' statistics; the no-assistance
+/// control has summaries and a success rate only.
 pub fn analyse(records: &[Record], groups: &[Group], conditions: &[Condition]) -> Vec<GroupStats> {
     let compared: Vec<Condition> = conditions
         .iter()
         .copied()
-        .filter(|c| c.assisted())
+        .filter(|c| c.is_plain_scheme())
         .collect();
     groups
         .iter()
@@ -225,31 +228,41 @@ fn analyse_group(
         .copied()
         .filter(|c| *c != Condition::BASELINE)
         .collect();
-    let mut mcnemar: Vec<McNemar> = others
+    let stall_aware: Vec<Condition> = conditions
         .iter()
-        .map(|&c| {
-            let (mut only_a, mut only_b) = (0, 0);
-            for (a, b) in col(c).iter().zip(base) {
-                match (a.outcome.reached, b.outcome.reached) {
-                    (true, false) => only_a += 1,
-                    (false, true) => only_b += 1,
-                    _ => {}
-                }
-            }
-            McNemar {
-                a: c.name(),
-                b: Condition::BASELINE.name(),
-                only_a,
-                only_b,
-                p: mcnemar_exact(only_a, only_b),
-                p_holm: 1.0,
-            }
-        })
+        .copied()
+        .filter(|c| c.stall_aware())
         .collect();
-    let adj = holm(&mcnemar.iter().map(|m| m.p).collect::<Vec<_>>());
-    for (m, p) in mcnemar.iter_mut().zip(adj) {
-        m.p_holm = p;
-    }
+    let families = [others.as_slice(), stall_aware.as_slice()];
+    let mcnemar_family = |family: &[Condition]| -> Vec<McNemar> {
+        let mut rows: Vec<McNemar> = family
+            .iter()
+            .map(|&c| {
+                let (mut only_a, mut only_b) = (0, 0);
+                for (a, b) in col(c).iter().zip(base) {
+                    match (a.outcome.reached, b.outcome.reached) {
+                        (true, false) => only_a += 1,
+                        (false, true) => only_b += 1,
+                        _ => {}
+                    }
+                }
+                McNemar {
+                    a: c.name(),
+                    b: Condition::BASELINE.name(),
+                    only_a,
+                    only_b,
+                    p: mcnemar_exact(only_a, only_b),
+                    p_holm: 1.0,
+                }
+            })
+            .collect();
+        let adj = holm(&rows.iter().map(|m| m.p).collect::<Vec<_>>());
+        for (m, p) in rows.iter_mut().zip(adj) {
+            m.p_holm = p;
+        }
+        rows
+    };
+    let mcnemar: Vec<McNemar> = families.iter().flat_map(|f| mcnemar_family(f)).collect();
 
     let metrics = Metric::ALL
         .iter()
@@ -271,18 +284,25 @@ fn analyse_group(
             let base_v = values(Condition::BASELINE);
             let rank_sum_vs_grd = others
                 .iter()
+                .chain(&stall_aware)
                 .map(|&c| (c, rank_sum(&values(c), &base_v)))
                 .collect();
             let col_refs: Vec<&[f64]> = groups.iter().map(|(_, v)| v.as_slice()).collect();
             let fr = friedman(&col_refs);
-            let mut paired: Vec<Paired> = others
+            let paired: Vec<Paired> = families
                 .iter()
-                .map(|&c| paired_row(m, c, &values(c), &base_v))
+                .flat_map(|family| {
+                    let mut rows: Vec<Paired> = family
+                        .iter()
+                        .map(|&c| paired_row(m, c, &values(c), &base_v))
+                        .collect();
+                    let adj = holm(&rows.iter().map(|p| p.p).collect::<Vec<_>>());
+                    for (p, h) in rows.iter_mut().zip(adj) {
+                        p.p_holm = h;
+                    }
+                    rows
+                })
                 .collect();
-            let adj = holm(&paired.iter().map(|p| p.p).collect::<Vec<_>>());
-            for (p, h) in paired.iter_mut().zip(adj) {
-                p.p_holm = h;
-            }
             MetricStats {
                 metric: m,
                 summaries,

@@ -48,6 +48,9 @@ pub struct ArmConfig {
     pub trials: u32,
     /// Mode-selection schemes every trial runs (`Greedy` among them).
     pub schemes: Vec<SelectionScheme>,
+    /// Schemes every trial also runs stall-aware (SPEC §12).
+    #[serde(default = "crate::config::default_stall_aware")]
+    pub stall_aware_schemes: Vec<SelectionScheme>,
     /// Also run every trial with the user alone (GRD's mode switching,
     /// `alpha = 0`).
     pub no_assistance_control: bool,
@@ -103,6 +106,7 @@ impl Default for ArmConfig {
             seed: 2018,
             trials: 1000,
             schemes: SelectionScheme::STUDY.to_vec(),
+            stall_aware_schemes: crate::config::default_stall_aware(),
             no_assistance_control: true,
             dt: 0.1,
             steps: 400,
@@ -196,6 +200,7 @@ impl ArmConfig {
         self.user.validate("user")?;
         self.stop.validate("stop")?;
         validate_schemes(&self.schemes)?;
+        crate::config::validate_stall_aware(&self.stall_aware_schemes)?;
         self.controller(Condition::BASELINE)
             .validate()
             .map_err(|e| anyhow!("controller: {e}"))?;
@@ -208,7 +213,10 @@ impl ArmConfig {
             dt: self.dt,
             inference: Inference::Dnf(self.inference),
             scheme: condition.scheme(),
-            selection: self.selection,
+            selection: SelectionParams {
+                stall_aware: self.selection.stall_aware || condition.stall_aware(),
+                ..self.selection
+            },
             select_every: self.select_every,
             selection_budget: 0,
             autonomy: self.autonomy,
@@ -382,7 +390,13 @@ impl Study for ArmStudy {
 
     fn protocol_settings(&self) -> Settings<'_> {
         let c = &self.config;
-        Settings::new(c.seed, c.trials, &c.schemes, c.no_assistance_control)
+        Settings::new(
+            c.seed,
+            c.trials,
+            &c.schemes,
+            &c.stall_aware_schemes,
+            c.no_assistance_control,
+        )
     }
 
     fn draw(&self, group: Group, index: u32) -> Result<ArmTrial> {

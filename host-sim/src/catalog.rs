@@ -12,6 +12,9 @@ use serde::Serialize;
 pub enum Condition {
     /// The shared-control controller with this mode-selection scheme.
     Scheme(SelectionScheme),
+    /// The same with stall-aware selection (SPEC §12, `<S>-S`): only modes
+    /// with an unsettled dimension are scored.
+    StallAware(SelectionScheme),
     /// The no-assistance control: the user alone on GRD's mode switching,
     /// with `alpha = 0` (no blending).
     Unassisted,
@@ -45,6 +48,24 @@ impl Condition {
                     SelectionScheme::Adaptive => (140, 50, 170),
                 },
             ),
+            Condition::StallAware(s) => (
+                match s {
+                    SelectionScheme::Greedy => "GRD-S",
+                    SelectionScheme::Entropy => "ENT-S",
+                    SelectionScheme::EntropyArgmax => "ENT-MAX-S",
+                    SelectionScheme::Kl => "KL-S",
+                    SelectionScheme::Heuristic => "HEU-S",
+                    SelectionScheme::Adaptive => "ADA-S",
+                },
+                match s {
+                    SelectionScheme::Greedy => (120, 120, 200),
+                    SelectionScheme::Entropy => (240, 130, 130),
+                    SelectionScheme::EntropyArgmax => (250, 200, 120),
+                    SelectionScheme::Kl => (100, 170, 240),
+                    SelectionScheme::Heuristic => (110, 200, 120),
+                    SelectionScheme::Adaptive => (210, 120, 40),
+                },
+            ),
             Condition::Unassisted => ("USER", (130, 130, 130)),
         };
         ConditionInfo { name, colour }
@@ -58,13 +79,24 @@ impl Condition {
     /// The selection scheme the controller runs (GRD for the user alone).
     pub const fn scheme(self) -> SelectionScheme {
         match self {
-            Condition::Scheme(s) => s,
+            Condition::Scheme(s) | Condition::StallAware(s) => s,
             Condition::Unassisted => SelectionScheme::Greedy,
         }
     }
 
     /// Whether the autonomy may blend in (false for the user alone).
     pub const fn assisted(self) -> bool {
+        matches!(self, Condition::Scheme(_) | Condition::StallAware(_))
+    }
+
+    /// Whether mode selection is stall-aware.
+    pub const fn stall_aware(self) -> bool {
+        matches!(self, Condition::StallAware(_))
+    }
+
+    /// Whether this is a scheme without the stall-aware filter: the
+    /// conditions of the paper's claims and of the omnibus tests.
+    pub const fn is_plain_scheme(self) -> bool {
         matches!(self, Condition::Scheme(_))
     }
 }

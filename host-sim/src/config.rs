@@ -180,6 +180,10 @@ pub struct StudyConfig {
     /// Mode-selection schemes every trial runs; `Greedy` (the baseline of
     /// every paired test) must be among them.
     pub schemes: Vec<SelectionScheme>,
+    /// Schemes that every trial also runs stall-aware (`GRD-S`, `ADA-S`:
+    /// SPEC §12), beside the paper's.
+    #[serde(default = "default_stall_aware")]
+    pub stall_aware_schemes: Vec<SelectionScheme>,
     /// Also run every trial with the user alone (GRD's mode switching,
     /// `alpha = 0`): the no-assistance control.
     pub no_assistance_control: bool,
@@ -233,6 +237,7 @@ impl StudyConfig {
             trials: 5000,
             spaces: SpaceName::ALL.to_vec(),
             schemes: SelectionScheme::STUDY.to_vec(),
+            stall_aware_schemes: default_stall_aware(),
             no_assistance_control: false,
             random_initial_mode: true,
             precision: Precision::F64,
@@ -373,7 +378,10 @@ impl StudyConfig {
             dt: c.dt,
             inference,
             scheme: condition.scheme(),
-            selection: c.selection,
+            selection: SelectionParams {
+                stall_aware: c.selection.stall_aware || condition.stall_aware(),
+                ..c.selection
+            },
             select_every: c.select_every,
             selection_budget: c.selection_budget,
             autonomy: c.autonomy,
@@ -423,6 +431,7 @@ impl StudyConfig {
         w.stop.validate("world.stop")?;
         w.user.validate("world.user")?;
         validate_schemes(&self.schemes)?;
+        validate_stall_aware(&self.stall_aware_schemes)?;
         for (i, sp) in self.spaces.iter().enumerate() {
             if self.spaces[..i].contains(sp) {
                 bail!("spaces names {sp:?} twice");
@@ -482,6 +491,21 @@ pub fn validate_schemes(schemes: &[SelectionScheme]) -> Result<()> {
     Ok(())
 }
 
+/// Checks a list of stall-aware schemes: each at most once.
+pub fn validate_stall_aware(schemes: &[SelectionScheme]) -> Result<()> {
+    for (i, s) in schemes.iter().enumerate() {
+        if schemes[..i].contains(s) {
+            bail!("stall_aware_schemes names {s:?} twice");
+        }
+    }
+    Ok(())
+}
+
+/// The stall-aware schemes both studies run by default: GRD-S and ADA-S.
+pub fn default_stall_aware() -> Vec<SelectionScheme> {
+    vec![SelectionScheme::Greedy, SelectionScheme::Adaptive]
+}
+
 /// The ramp a condition runs with: the user alone gets `rho3 = 0`, so
 /// `alpha` is always 0.
 pub fn ramp_for(ramp: AlphaRamp<f64>, condition: Condition) -> AlphaRamp<f64> {
@@ -492,9 +516,13 @@ pub fn ramp_for(ramp: AlphaRamp<f64>, condition: Condition) -> AlphaRamp<f64> {
     }
 }
 
-/// The schemes in the order given (GRD first), then the no-assistance
-/// control when asked for.
-pub fn conditions(schemes: &[SelectionScheme], control: bool) -> Vec<Condition> {
+/// The schemes in the order given (GRD first), their stall-aware forms in
+/// the order given, then the no-assistance control when asked for.
+pub fn conditions(
+    schemes: &[SelectionScheme],
+    stall_aware: &[SelectionScheme],
+    control: bool,
+) -> Vec<Condition> {
     let mut out = vec![Condition::BASELINE];
     out.extend(
         schemes
@@ -502,6 +530,7 @@ pub fn conditions(schemes: &[SelectionScheme], control: bool) -> Vec<Condition> 
             .filter(|s| **s != SelectionScheme::Greedy)
             .map(|&s| Condition::Scheme(s)),
     );
+    out.extend(stall_aware.iter().map(|&s| Condition::StallAware(s)));
     if control {
         out.push(Condition::Unassisted);
     }

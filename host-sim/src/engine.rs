@@ -81,22 +81,26 @@ pub struct Settings<'a> {
     pub trials: u32,
     /// The mode-selection schemes (GRD among them).
     pub schemes: &'a [intent_core::SelectionScheme],
+    /// The schemes that also run stall-aware (`<S>-S`).
+    pub stall_aware: &'a [intent_core::SelectionScheme],
     /// Whether the no-assistance control runs too.
     pub control: bool,
 }
 
 impl<'a> Settings<'a> {
-    /// Settings from their four values.
+    /// Settings from their five values.
     pub const fn new(
         seed: u64,
         trials: u32,
         schemes: &'a [intent_core::SelectionScheme],
+        stall_aware: &'a [intent_core::SelectionScheme],
         control: bool,
     ) -> Self {
         Self {
             seed,
             trials,
             schemes,
+            stall_aware,
             control,
         }
     }
@@ -123,10 +127,11 @@ pub trait Study: Sync {
         self.protocol_settings().trials
     }
     /// The conditions every trial runs: GRD, the other schemes in the
-    /// order configured, then the no-assistance control when asked for.
+    /// order configured, the stall-aware ones, then the no-assistance
+    /// control when asked for.
     fn conditions(&self) -> Vec<Condition> {
         let s = self.protocol_settings();
-        crate::config::conditions(s.schemes, s.control)
+        crate::config::conditions(s.schemes, s.stall_aware, s.control)
     }
     /// The study seed.
     fn seed(&self) -> u64 {

@@ -15,8 +15,18 @@ use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{TraceEnd, TraceFrame, TraceTick};
 use intent_core::{PointRobot, ProjectionCommands, Real, SelectionScheme, Space};
 
-/// Every scheme a firmware may run.
-const SCHEMES: [SelectionScheme; 6] = SelectionScheme::ALL;
+/// Every scheme a firmware may run, and the stall-aware ones the studies
+/// run (SPEC §12).
+const CONDITIONS: [Condition; 8] = [
+    Condition::Scheme(SelectionScheme::Greedy),
+    Condition::Scheme(SelectionScheme::Entropy),
+    Condition::Scheme(SelectionScheme::EntropyArgmax),
+    Condition::Scheme(SelectionScheme::Kl),
+    Condition::Scheme(SelectionScheme::Heuristic),
+    Condition::Scheme(SelectionScheme::Adaptive),
+    Condition::StallAware(SelectionScheme::Greedy),
+    Condition::StallAware(SelectionScheme::Adaptive),
+];
 
 struct Writer {
     out: Vec<u8>,
@@ -35,9 +45,9 @@ impl Writer {
 /// of both studies, as COBS-framed, CRC-checked postcard frames:
 ///
 /// * for every space and inference scheme, one trial under every selection
-///   scheme;
+///   scheme, and under GRD-S and ADA-S (stall-aware);
 /// * ENT, KL and ADA with the sampled-user projection in R2 and SE(3);
-/// * every selection scheme on each arm task;
+/// * every selection scheme, GRD-S and ADA-S on each arm task;
 ///
 /// each run once with whole mode selections and, when `budget > 0`, once
 /// more with selections sliced to `budget` projection steps per tick (the
@@ -61,8 +71,8 @@ pub fn record<R: Real>(ticks: Option<u16>, seed: u64, budget: u32) -> Result<(Ve
                 // One trial per (space, inference), so every scheme starts alike.
                 let mut setup = points.draw(Group::Space(space), (ii * 7) as u32)?;
                 setup.inference = inference;
-                for scheme in SCHEMES {
-                    let mut ep64 = points.episode(&setup, Condition::Scheme(scheme));
+                for condition in CONDITIONS {
+                    let mut ep64 = points.episode(&setup, condition);
                     ep64.config.selection_budget = budget;
                     let ep = narrow_episode::<R, _, _>(
                         &ep64,
@@ -108,8 +118,8 @@ pub fn record<R: Real>(ticks: Option<u16>, seed: u64, budget: u32) -> Result<(Ve
     for &budget in budgets {
         for task in Task::ALL {
             let t = arms.draw(Group::Task(task), 0)?;
-            for scheme in SCHEMES {
-                let mut ep64 = arms.episode(&t, Condition::Scheme(scheme))?;
+            for condition in CONDITIONS {
+                let mut ep64 = arms.episode(&t, condition)?;
                 ep64.config.selection_budget = budget;
                 let start: Joints<R, 6> = t.start.map(R::lit);
                 let ep = narrow_episode::<R, Arm<R, 6>, _>(&ep64, mico::<R>(), start)?;

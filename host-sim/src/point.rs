@@ -184,7 +184,13 @@ impl Study for PointStudy {
 
     fn protocol_settings(&self) -> Settings<'_> {
         let c = &self.config;
-        Settings::new(c.seed, c.trials, &c.schemes, c.no_assistance_control)
+        Settings::new(
+            c.seed,
+            c.trials,
+            &c.schemes,
+            &c.stall_aware_schemes,
+            c.no_assistance_control,
+        )
     }
 
     fn draw(&self, group: Group, index: u32) -> anyhow::Result<TrialSetup> {

@@ -235,7 +235,7 @@ fn claim_schemes(claim: &Claim, conditions: &[Condition]) -> Vec<Condition> {
     conditions
         .iter()
         .copied()
-        .filter(|c| c.assisted() && *c != Condition::BASELINE)
+        .filter(|c| c.is_plain_scheme() && *c != Condition::BASELINE)
         .filter(|c| match claim.scheme {
             Some(s) => c.scheme() == s,
             None => c.scheme() != SelectionScheme::Adaptive,
@@ -247,7 +247,16 @@ fn claim_schemes(claim: &Claim, conditions: &[Condition]) -> Vec<Condition> {
 /// success and time to goal (not significantly worse), and better on
 /// onset, total assistance and accuracy (paired, p_Holm < 0.05).
 pub fn adaptive_verdict(g: &GroupStats) -> Option<(bool, Vec<String>)> {
-    let ada = Condition::Scheme(SelectionScheme::Adaptive);
+    verdict_against_grd(g, Condition::Scheme(SelectionScheme::Adaptive), false)
+}
+
+/// ADA's criteria for any condition against GRD; `stalls` always reports
+/// the stalled trials (otherwise only when success is worse).
+pub fn verdict_against_grd(
+    g: &GroupStats,
+    ada: Condition,
+    stalls: bool,
+) -> Option<(bool, Vec<String>)> {
     let (_, s_ada) = g.success.iter().find(|(c, _)| *c == ada)?;
     let (_, s_grd) = g.success.iter().find(|(c, _)| *c == Condition::BASELINE)?;
     let mc = g.mcnemar.iter().find(|m| m.a == ada.name())?;
@@ -264,7 +273,7 @@ pub fn adaptive_verdict(g: &GroupStats) -> Option<(bool, Vec<String>)> {
             "worse"
         }
     ));
-    if !success_ok {
+    if !success_ok || stalls {
         parts.push(format!(
             "{} of its {} unreached trials stalled in a finished mode (GRD: {} of {})",
             s_ada.stalled,
@@ -523,6 +532,41 @@ pub fn report_md<S: Study>(
                 r,
                 "| {} | {} | {} |",
                 g.group.title(),
+                yes(*ok),
+                parts.join("; ")
+            );
+        }
+        let _ = writeln!(r);
+    }
+
+    let stall_aware: Vec<_> = stats
+        .iter()
+        .flat_map(|g| {
+            study
+                .conditions()
+                .into_iter()
+                .filter(|c| c.stall_aware())
+                .filter_map(move |c| verdict_against_grd(g, c, true).map(|v| (g, c, v)))
+        })
+        .collect();
+    if !stall_aware.is_empty() {
+        let _ = writeln!(r, "## Stall-aware selection against GRD\n");
+        let _ = writeln!(
+            r,
+            "The schemes with SPEC §12's settled-dimension filter (only modes with a dimension the user has not finished are scored), judged by ADA's criteria: at least as good as GRD on success (McNemar) and time to goal (signed-rank), better on onset, total assistance and accuracy (signed-rank, p_Holm < {ALPHA}). Stalled: unreached trials that ended in a mode every dimension of which was within one user step of the goal.\n"
+        );
+        let _ = writeln!(
+            r,
+            "| {} | condition | holds | evidence |",
+            layout.group_column
+        );
+        let _ = writeln!(r, "|---|---|---|---|");
+        for (g, c, (ok, parts)) in &stall_aware {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {} | {} |",
+                g.group.title(),
+                c.name(),
                 yes(*ok),
                 parts.join("; ")
             );

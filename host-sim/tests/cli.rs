@@ -620,3 +620,80 @@ fn hil_without_qemu_or_image_says_what_to_install_or_build() {
         );
     }
 }
+
+#[test]
+fn stall_aware_conditions_change_nothing_of_the_others() {
+    // The same study with and without GRD-S and ADA-S: the other
+    // conditions' rows are the same bytes, and their statistics the same
+    // numbers (the stall-aware conditions are their own Holm family and stay
+    // out of the omnibus tests), since every condition of a trial runs from
+    // the same initial conditions and randomness.
+    let (with, without) = (tmp("stall-with"), tmp("stall-without"));
+    let config = tmp("stall-config.toml");
+    std::fs::write(&config, "stall_aware_schemes = []\n").unwrap();
+    for (dir, extra) in [(&with, None), (&without, Some(&config))] {
+        let mut cmd = bin();
+        cmd.args([
+            "--quiet", "study", "--trials", "40", "--seed", "5", "--spaces", "r2,se2", "--out",
+        ])
+        .arg(dir);
+        if let Some(c) = extra {
+            cmd.arg("--config").arg(c);
+        }
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let rows = |d: &PathBuf| std::fs::read_to_string(d.join("trials.csv")).unwrap();
+    let kept: Vec<String> = rows(&with)
+        .lines()
+        .filter(|l| !l.contains(",GRD-S,") && !l.contains(",ADA-S,"))
+        .map(str::to_owned)
+        .collect();
+    let plain: Vec<String> = rows(&without).lines().map(str::to_owned).collect();
+    assert_eq!(kept, plain);
+    // 2 spaces x 40 trials x 2 more conditions.
+    assert_eq!(rows(&with).lines().count(), plain.len() + 160);
+    let summary = |d: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (summary(&with), summary(&without));
+    let spaces = |v: &serde_json::Value| v["spaces"].as_object().cloned().unwrap();
+    let (sa, sb) = (spaces(&a), spaces(&b));
+    assert_eq!(sa.len(), 2);
+    let plain_rows = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .filter(|m| !m["a"].as_str().unwrap_or("").ends_with("-S"))
+            .cloned()
+            .collect()
+    };
+    for (name, ga) in &sa {
+        let gb = &sb[name];
+        assert_eq!(
+            plain_rows(&ga["mcnemar"]),
+            plain_rows(&gb["mcnemar"]),
+            "{name}"
+        );
+        assert_eq!(
+            ga["accuracy"]["kruskal_wallis"],
+            gb["accuracy"]["kruskal_wallis"]
+        );
+        assert_eq!(ga["accuracy"]["friedman"], gb["accuracy"]["friedman"]);
+        assert_eq!(
+            plain_rows(&ga["accuracy"]["paired"]),
+            plain_rows(&gb["accuracy"]["paired"])
+        );
+        // And the stall-aware rows exist.
+        assert!(
+            ga["mcnemar"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|m| m["a"] == "ADA-S")
+        );
+    }
+    let report = std::fs::read_to_string(with.join("report.md")).unwrap();
+    assert!(report.contains("## Stall-aware selection against GRD"));
+    assert!(report.contains("| R2 | ADA-S |"));
+}
