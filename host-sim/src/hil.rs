@@ -169,21 +169,22 @@ impl BoardLink {
     pub fn start(target: Target, image: &Path) -> Result<Self> {
         let listener = TcpListener::bind("127.0.0.1:0").context("opening a local TCP port")?;
         let port = listener.local_addr()?.port();
-        let mut qemu = Process::new("qemu-system-arm")
-            .args(["-machine", target.machine(), "-cpu", target.cpu()])
-            .args(["-icount", ICOUNT, "-nographic", "-monitor", "none"])
-            .args(["-serial", &format!("tcp:127.0.0.1:{port},nodelay=on")])
-            .args(["-semihosting-config", "enable=on,target=native"])
-            .arg("-kernel")
-            .arg(image)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(|e| match e.kind() {
-                std::io::ErrorKind::NotFound => anyhow!(INSTALL_QEMU),
-                _ => anyhow!("cannot start qemu-system-arm: {e}"),
-            })?;
+        let mut qemu = crate::reaper::spawn(
+            Process::new("qemu-system-arm")
+                .args(["-machine", target.machine(), "-cpu", target.cpu()])
+                .args(["-icount", ICOUNT, "-nographic", "-monitor", "none"])
+                .args(["-serial", &format!("tcp:127.0.0.1:{port},nodelay=on")])
+                .args(["-semihosting-config", "enable=on,target=native"])
+                .arg("-kernel")
+                .arg(image)
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped()),
+        )
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => anyhow!(INSTALL_QEMU),
+            _ => anyhow!("cannot start qemu-system-arm: {e}"),
+        })?;
         listener.set_nonblocking(true)?;
         let deadline = Instant::now() + Duration::from_secs(20);
         let stream = loop {
@@ -237,6 +238,9 @@ impl BoardLink {
             let mut buf = [0u8; 512];
             let n = match self.stream.read(&mut buf) {
                 Ok(0) => bail!("the board closed its UART ({})", self.qemu_status()),
+                Err(e) if e.kind() == std::io::ErrorKind::ConnectionReset => {
+                    bail!("the board's UART reset ({})", self.qemu_status())
+                }
                 Ok(n) => n,
                 Err(e)
                     if matches!(
@@ -265,10 +269,27 @@ impl BoardLink {
         }
     }
 
+    /// How QEMU ended, with its own first line of complaint: waits up to
+    /// a second for it to exit after its UART went away.
     fn qemu_status(&mut self) -> String {
-        match self.qemu.try_wait() {
-            Ok(Some(s)) => format!("qemu {s}"),
-            _ => "qemu still running".into(),
+        let deadline = Instant::now() + Duration::from_secs(1);
+        loop {
+            match self.qemu.try_wait() {
+                Ok(Some(s)) => {
+                    let mut err = String::new();
+                    if let Some(mut e) = self.qemu.stderr.take() {
+                        let _ = e.read_to_string(&mut err);
+                    }
+                    return match err.lines().find(|l| !l.trim().is_empty()) {
+                        Some(line) => format!("qemu {s}: {}", line.trim()),
+                        None => format!("qemu {s}"),
+                    };
+                }
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                _ => return "qemu still running".into(),
+            }
         }
     }
 }
@@ -277,6 +298,7 @@ impl Drop for BoardLink {
     fn drop(&mut self) {
         let _ = self.qemu.kill();
         let _ = self.qemu.wait();
+        crate::reaper::forget(self.qemu.id());
     }
 }
 
@@ -301,6 +323,56 @@ impl<K: TraceModel<f32> + Clone> ControlLink<f32, K> for BoardLink {
             BoardFrame::Error(e) => bail!("the board rejected the tick: {e}"),
             other => bail!("the board answered a tick with {other:?}"),
         }
+    }
+}
+
+/// Checks that `image` is an ELF executable for `target`'s core: 32-bit,
+/// little-endian, ARM, and hard-float exactly when the core has an FPU
+/// (the ABI flag of the image's `e_flags`).
+pub fn check_image(target: Target, image: &Path) -> Result<()> {
+    const EM_ARM: u16 = 40;
+    const ET_EXEC: u16 = 2;
+    const EF_ARM_ABI_FLOAT_HARD: u32 = 0x400;
+    let mut head = [0u8; 52];
+    let n = std::fs::File::open(image)
+        .and_then(|mut f| {
+            let mut n = 0;
+            while n < head.len() {
+                match f.read(&mut head[n..])? {
+                    0 => break,
+                    k => n += k,
+                }
+            }
+            Ok(n)
+        })
+        .with_context(|| format!("cannot read the image {}", image.display()))?;
+    let u16_at = |i: usize| u16::from_le_bytes([head[i], head[i + 1]]);
+    let u32_at = |i: usize| u32::from_le_bytes([head[i], head[i + 1], head[i + 2], head[i + 3]]);
+    let what = if n < head.len() || head[..4] != *b"\x7fELF" {
+        Some("not an ELF file")
+    } else if head[4] != 1 || head[5] != 1 {
+        Some("not a 32-bit little-endian ELF")
+    } else if u16_at(18) != EM_ARM {
+        Some("not an ARM executable")
+    } else if u16_at(16) != ET_EXEC {
+        Some("not an executable (a library or object file)")
+    } else if (u32_at(36) & EF_ARM_ABI_FLOAT_HARD != 0) != (target == Target::M4f) {
+        Some(if target == Target::M4f {
+            "built without the FPU (soft-float), not for this board"
+        } else {
+            "built for an FPU (hard-float), which this board lacks"
+        })
+    } else {
+        None
+    };
+    match what {
+        Some(why) => bail!(
+            "{} is not a control-loop image for {} ({why}): build it with `{}`",
+            image.display(),
+            target.triple(),
+            target.build_command()
+        ),
+        None => Ok(()),
     }
 }
 
@@ -339,6 +411,7 @@ impl Boards {
                 target.build_command()
             );
         }
+        check_image(target, image)?;
         let links = (0..count.max(1))
             .map(|_| BoardLink::start(target, image))
             .collect::<Result<Vec<_>>>()?;

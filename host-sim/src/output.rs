@@ -1,25 +1,36 @@
-//! Files: every output of a run is rendered in memory, written into a fresh
+//! Files: every output of a run is rendered in memory, written into a
 //! staging directory beside `--out`, flushed to disk, and swapped into place
 //! in one step, so that after any failure or kill `--out` holds either the
 //! complete previous results or the complete new ones: never a mix, never a
 //! temporary.
 //!
-//! The swap: stage `PARENT/.NAME.new-PID` (a manifest first, naming our
-//! files, then every file, each `fsync`ed, then the directory), move into it
-//! whatever `--out` holds that is not ours (another study's subdirectory,
-//! say), exchange the two directories atomically (`renameat2` with
-//! `RENAME_EXCHANGE` on Linux), and remove the old one. A run that dies
-//! before the exchange leaves the previous results in place and the stage
-//! beside it; the next run moves any foreign entries the stage holds back
-//! into `--out` and removes it.
+//! A run opens its output directory ([`OutputDir::open`]) before any work:
+//! that resolves a symbolic link to its target (the link stays), checks the
+//! name and path length, creates missing parents, takes the directory's
+//! lock ([`crate::lock`]), cleans up after runs that died, checks the free
+//! space against the run's estimate, and creates the stage
+//! `PARENT/.NAME.host-sim-stage.PID.TOKEN` (the owner's pid and 16 random
+//! hex digits). Anything wrong there fails in a second, not after hours.
+//!
+//! The swap ([`OutputDir::commit`]): into the stage the new manifest
+//! ([`crate::manifest`], naming this run's files and those of the earlier
+//! runs it keeps), then every file, each `fsync`ed, then the directory;
+//! move into it whatever `--out` holds that the new results keep (foreign
+//! entries, runs that share no file with this one), exchange the two
+//! directories atomically (`renameat2` with `RENAME_EXCHANGE` on Linux), and
+//! remove the old one, which holds the replaced runs' files. A run that
+//! dies before the exchange leaves the previous results in place and its
+//! stage beside them; the next run (holding the lock, and only for stages
+//! whose owner process is gone) moves the kept entries back into `--out`
+//! and removes the stage.
 
-use crate::engine::Record;
-use crate::report::Layout;
-use anyhow::{Context, Result, anyhow};
+use crate::lock::DirLock;
+use crate::manifest::{MANIFEST, Manifest};
+use anyhow::{Context, Result, anyhow, bail};
 use std::collections::BTreeSet;
 use std::fs;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// A file to be written.
 #[derive(Debug)]
@@ -30,20 +41,53 @@ pub struct Artifact {
     pub bytes: Vec<u8>,
 }
 
-/// The manifest's name inside a stage.
-const MANIFEST: &str = ".host-sim-manifest";
+/// The longest file name a directory entry may have (Linux's `NAME_MAX`).
+const NAME_MAX: usize = 255;
+/// The longest path the kernel takes (Linux's `PATH_MAX`, with its NUL).
+const PATH_MAX: usize = 4095;
+/// Room kept for the longest name of a file inside the directory.
+const FILE_NAME_ROOM: usize = 64;
+/// What every run writes besides its records (figures, report, JSON), in
+/// the free-space estimate.
+pub const BASE_ESTIMATE: u64 = 4 << 20;
 
-fn split(dir: &Path) -> Result<(PathBuf, String)> {
-    let name = dir
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| anyhow!("output directory {} has no usable name", dir.display()))?
-        .to_string();
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
+fn stage_prefix(name: &str) -> String {
+    format!(".{name}.host-sim-stage.")
+}
+
+/// The stage token of `entry` if it is exactly a stage name of `name`:
+/// `.NAME.host-sim-stage.PID.TOKEN`, PID decimal, TOKEN 16 lower-case hex
+/// digits; and its owner's pid.
+fn parse_stage(entry: &str, name: &str) -> Option<(u32, String)> {
+    let rest = entry.strip_prefix(&stage_prefix(name))?;
+    let (pid, token) = rest.split_once('.')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let hex = |s: &str| s.len() == 16 && s.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'));
+    if !(digits(pid) && hex(token) && !pid.starts_with('0')) {
+        return None;
+    }
+    Some((pid.parse().ok()?, token.to_string()))
+}
+
+/// Whether process `pid` exists (a stage of a live owner is never touched).
+#[cfg(target_os = "linux")]
+fn process_alive(pid: u32) -> bool {
+    let Some(p) = i32::try_from(pid)
+        .ok()
+        .and_then(rustix::process::Pid::from_raw)
+    else {
+        return false;
     };
-    Ok((parent, name))
+    !matches!(
+        rustix::process::test_kill_process(p),
+        Err(rustix::io::Errno::SRCH)
+    )
+}
+
+/// Without a way to ask, the lock alone decides.
+#[cfg(not(target_os = "linux"))]
+fn process_alive(_pid: u32) -> bool {
+    false
 }
 
 fn sync_dir(dir: &Path) -> Result<()> {
@@ -79,13 +123,13 @@ fn exchange(a: &Path, b: &Path) -> Result<()> {
         .with_context(|| format!("cannot swap the new results into {}", b.display()))
 }
 
-/// Moves every entry of `from` that the manifest set does not name into
-/// `to` (unless `to` has one of that name).
-fn move_foreign(from: &Path, to: &Path, ours: &BTreeSet<String>) -> Result<()> {
+/// Moves every entry of `from` for which `keep` holds into `to` (unless
+/// `to` has one of that name).
+fn move_entries(from: &Path, to: &Path, keep: impl Fn(&str) -> bool) -> Result<()> {
     for entry in fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))? {
         let entry = entry?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        if name == MANIFEST || ours.contains(&name) || to.join(&name).exists() {
+        if name == MANIFEST || !keep(&name) || to.join(&name).symlink_metadata().is_ok() {
             continue;
         }
         fs::rename(entry.path(), to.join(&name))
@@ -94,164 +138,289 @@ fn move_foreign(from: &Path, to: &Path, ours: &BTreeSet<String>) -> Result<()> {
     Ok(())
 }
 
-/// Cleans up after a run that died: every `.NAME.new-*` stage beside `dir`
-/// gives back the foreign entries its manifest does not name, and goes.
+/// Cleans up after runs that died: every stage of `name` beside `dir` whose
+/// owner is gone gives back the entries it had taken from `dir` (if it died
+/// before its exchange), and goes. The caller holds the lock.
 fn recover(parent: &Path, name: &str, dir: &Path) -> Result<()> {
-    let prefix = format!(".{name}.new-");
     let Ok(entries) = fs::read_dir(parent) else {
         return Ok(());
     };
     for entry in entries.flatten() {
         let n = entry.file_name().to_string_lossy().into_owned();
-        if !n.starts_with(&prefix) || !entry.path().is_dir() {
+        let Some((pid, token)) = parse_stage(&n, name) else {
+            continue;
+        };
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if !is_dir || process_alive(pid) {
             continue;
         }
         let stage = entry.path();
-        // A stage with a manifest died before its exchange; one without is
-        // the old results after an exchange (its foreign entries had moved).
-        if let Ok(text) = fs::read_to_string(stage.join(MANIFEST)) {
-            let ours: BTreeSet<String> = text.lines().map(str::to_string).collect();
+        // Its own manifest: it died before its exchange, and what it holds
+        // besides its own files came from `dir`. Otherwise it holds the old
+        // results after an exchange, or nothing yet.
+        if let Some(m) = Manifest::read(&stage).filter(|m| m.stage == token) {
+            let own = m.own();
             if dir.is_dir() {
-                move_foreign(&stage, dir, &ours)?;
+                move_entries(&stage, dir, |n| !own.contains(n))?;
             }
         }
         fs::remove_dir_all(&stage)
             .with_context(|| format!("cannot remove the leftover {}", stage.display()))?;
     }
-    let _ = fs::remove_file(dir.join(MANIFEST));
     Ok(())
 }
 
-/// Writes all artifacts as `dir`'s new results (created if needed), by the
-/// staged swap of the module docs. On any error the previous results stay
-/// as they were and the stage is removed.
-pub fn write_all(dir: &Path, artifacts: &[Artifact]) -> Result<Vec<PathBuf>> {
-    let (parent, name) = split(dir)?;
-    fs::create_dir_all(&parent)
-        .with_context(|| format!("cannot create output directory {}", parent.display()))?;
-    if dir.exists() && !dir.is_dir() {
-        return Err(anyhow!(
-            "cannot create output directory {}: a file is in the way",
-            dir.display()
-        ));
+/// `--out` as the run writes it: a symbolic link is followed to the
+/// directory it names (and the link kept).
+fn resolve(out: &Path) -> Result<PathBuf> {
+    let is_link = out
+        .symlink_metadata()
+        .is_ok_and(|m| m.file_type().is_symlink());
+    if !is_link {
+        return Ok(out.to_path_buf());
     }
-    recover(&parent, &name, dir)?;
-    let stage = parent.join(format!(".{name}.new-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&stage);
-    fs::create_dir(&stage)
-        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-    let ours: BTreeSet<String> = artifacts.iter().map(|a| a.name.clone()).collect();
-    let result = (|| {
-        let manifest: String = ours.iter().map(|n| format!("{n}\n")).collect();
-        write_synced(&stage.join(MANIFEST), manifest.as_bytes())?;
-        for a in artifacts {
-            write_synced(&stage.join(&a.name), &a.bytes)?;
-        }
-        sync_dir(&stage)?;
-        if dir.is_dir() {
-            move_foreign(dir, &stage, &ours)?;
-            sync_dir(&stage)?;
-            exchange(&stage, dir)?;
-        } else {
-            fs::rename(&stage, dir)
-                .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-        }
-        sync_dir(&parent)?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => {
-            // Past the exchange: the stage holds the old results alone.
-            let _ = fs::remove_dir_all(&stage);
-            let _ = fs::remove_file(dir.join(MANIFEST));
-            Ok(artifacts.iter().map(|a| dir.join(&a.name)).collect())
-        }
-        Err(e) => {
-            // Before the exchange: put foreign entries back, drop the stage.
-            if dir.is_dir() && stage.is_dir() {
-                let _ = move_foreign(&stage, dir, &ours);
+    let target = fs::canonicalize(out).map_err(|e| {
+        anyhow!(
+            "output directory {} is a symbolic link to a missing directory ({e})",
+            out.display()
+        )
+    })?;
+    if !target.is_dir() {
+        bail!(
+            "output directory {} is a symbolic link to {}, which is not a directory",
+            out.display(),
+            target.display()
+        );
+    }
+    Ok(target)
+}
+
+/// The directory `dir` is in and its own name, checked.
+fn split(dir: &Path) -> Result<(PathBuf, String)> {
+    let last = dir.components().next_back();
+    let name = match last {
+        Some(Component::Normal(n)) => n.to_str().ok_or_else(|| {
+            anyhow!(
+                "output directory {} has no usable name (not UTF-8)",
+                dir.display()
+            )
+        })?,
+        _ => bail!(
+            "output directory {} has no usable name (name a directory, not {})",
+            dir.display(),
+            if dir.as_os_str().is_empty() {
+                "an empty path"
+            } else {
+                "., .. or /"
             }
-            let _ = fs::remove_dir_all(&stage);
-            Err(e)
+        ),
+    }
+    .to_string();
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Ok((parent, name))
+}
+
+/// Random hex digits for a stage's name.
+fn token() -> String {
+    format!("{:016x}", rand::random::<u64>())
+}
+
+/// An output directory opened for one run: locked, with its stage ready.
+#[derive(Debug)]
+pub struct OutputDir {
+    /// `--out` as given (for messages).
+    shown: PathBuf,
+    /// The directory written (a link's target).
+    dir: PathBuf,
+    parent: PathBuf,
+    command: &'static str,
+    token: String,
+    stage: PathBuf,
+    /// Parents this run created, innermost first (removed if it fails).
+    created: Vec<PathBuf>,
+    done: bool,
+    // Last: released after the stage is cleaned up.
+    _lock: DirLock,
+}
+
+impl OutputDir {
+    /// Opens `out` for a run of `command` that will write about `estimate`
+    /// bytes; see the module docs.
+    pub fn open(out: &Path, command: &'static str, estimate: u64) -> Result<Self> {
+        let dir = resolve(out)?;
+        if dir.symlink_metadata().is_ok() && !dir.is_dir() {
+            bail!(
+                "cannot create output directory {}: a file is in the way",
+                out.display()
+            );
+        }
+        let (parent, name) = split(&dir)?;
+        let token = token();
+        let stage_name = format!("{}{}.{token}", stage_prefix(&name), std::process::id());
+        if stage_name.len() > NAME_MAX {
+            bail!(
+                "output directory name {name:?} is too long: at most {} bytes",
+                NAME_MAX - (stage_name.len() - name.len())
+            );
+        }
+        let stage = parent.join(&stage_name);
+        let longest = stage.as_os_str().len() + 1 + FILE_NAME_ROOM;
+        if longest > PATH_MAX {
+            bail!(
+                "output path {} is too long: its files' paths would pass {PATH_MAX} bytes",
+                out.display()
+            );
+        }
+        let mut created = Vec::new();
+        let mut up = parent.as_path();
+        while up.symlink_metadata().is_err() {
+            created.push(up.to_path_buf());
+            match up.parent() {
+                Some(p) if !p.as_os_str().is_empty() => up = p,
+                _ => break,
+            }
+        }
+        let remove_created = |created: &[PathBuf]| {
+            for p in created {
+                let _ = fs::remove_dir(p);
+            }
+        };
+        if let Err(e) = fs::create_dir_all(&parent) {
+            remove_created(&created);
+            return Err(e)
+                .with_context(|| format!("cannot create output directory {}", out.display()));
+        }
+        let lock = match DirLock::acquire(&parent, &name, out) {
+            Ok(l) => l,
+            Err(e) => {
+                remove_created(&created);
+                return Err(e);
+            }
+        };
+        let opened = Self {
+            shown: out.to_path_buf(),
+            dir,
+            parent,
+            command,
+            token,
+            stage,
+            created,
+            done: false,
+            _lock: lock,
+        };
+        recover(&opened.parent, &name, &opened.dir)?;
+        if let Ok(free) = fs4::available_space(&opened.parent)
+            && free < estimate
+        {
+            bail!(
+                "not enough free space for {}: the results need about {} MB, {} MB are free",
+                out.display(),
+                estimate.div_ceil(1 << 20),
+                free >> 20
+            );
+        }
+        fs::create_dir(&opened.stage)
+            .with_context(|| format!("cannot create output directory {}", out.display()))?;
+        Ok(opened)
+    }
+
+    /// The directory the results go to (a symbolic link's target).
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes all artifacts as the directory's new results, by the staged
+    /// swap of the module docs. On any error the previous results stay as
+    /// they were and the stage is removed.
+    pub fn commit(mut self, artifacts: &[Artifact]) -> Result<Vec<PathBuf>> {
+        let files: BTreeSet<String> = artifacts.iter().map(|a| a.name.clone()).collect();
+        if let Some(bad) = files
+            .iter()
+            .find(|n| *n == MANIFEST || n.contains('/') || n.starts_with('.'))
+        {
+            bail!("internal: artifact name {bad:?} cannot be written");
+        }
+        let exists = self.dir.is_dir();
+        let old = if exists {
+            Manifest::read(&self.dir)
+        } else {
+            None
+        };
+        let new = Manifest::next(old.as_ref(), self.command, files, &self.token);
+        let (own, kept) = (new.own(), new.all());
+        let replaced: BTreeSet<String> = old
+            .map(|m| m.all())
+            .unwrap_or_default()
+            .difference(&kept)
+            .cloned()
+            .collect();
+        // Entries of `--out` the new results keep.
+        let keep = |n: &str| !own.contains(n) && !replaced.contains(n);
+        let (stage, dir) = (self.stage.clone(), self.dir.clone());
+        let result = (|| {
+            write_synced(&stage.join(MANIFEST), &new.bytes())?;
+            for a in artifacts {
+                write_synced(&stage.join(&a.name), &a.bytes)?;
+            }
+            sync_dir(&stage)?;
+            if exists {
+                move_entries(&dir, &stage, keep)?;
+                sync_dir(&stage)?;
+                exchange(&stage, &dir)?;
+            } else {
+                fs::rename(&stage, &dir).with_context(|| {
+                    format!("cannot create output directory {}", self.shown.display())
+                })?;
+            }
+            sync_dir(&self.parent)?;
+            Ok(())
+        })();
+        match result {
+            Ok(()) => {
+                self.done = true;
+                // Past the exchange: the stage holds the replaced results.
+                let _ = fs::remove_dir_all(&self.stage);
+                Ok(artifacts.iter().map(|a| self.shown.join(&a.name)).collect())
+            }
+            Err(e) => {
+                // Before the exchange: put the kept entries back (Drop
+                // removes the stage).
+                if exists && self.stage.is_dir() {
+                    let _ = move_entries(&self.stage, &self.dir, |n| !own.contains(n));
+                }
+                Err(e)
+            }
         }
     }
 }
 
-/// Checks that `dir` can be created and written, before hours of work.
-pub fn check_writable(dir: &Path) -> Result<()> {
-    fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
-    let probe = dir.join(".write-probe.tmp");
-    fs::write(&probe, b"")
-        .with_context(|| format!("output directory {} is not writable", dir.display()))?;
-    let _ = fs::remove_file(probe);
-    Ok(())
-}
-
-/// The records of a study as CSV: `group column, trial, scheme, inference,
-/// n_goals`, the study's own columns, then `steps, reached, onset,
-/// total_assistance, accuracy, onset_s, time_to_goal_s, mode_switches`
-/// (time to goal empty when not reached). Numbers are written as the
-/// shortest text that reads back to the same bits.
-pub fn records_csv(layout: &Layout, records: &[&Record]) -> Result<Vec<u8>> {
-    let rows: Vec<(Vec<String>, &Record)> = records.iter().map(|r| (Vec::new(), *r)).collect();
-    records_csv_with(layout, &[], &rows)
-}
-
-/// [`records_csv`] with leading columns of its own before each record's
-/// (a sweep's cell and factor values).
-pub fn records_csv_with(
-    layout: &Layout,
-    lead_header: &[String],
-    rows: &[(Vec<String>, &Record)],
-) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<&str> = lead_header.iter().map(String::as_str).collect();
-    header.extend([
-        layout.group_column,
-        "trial",
-        "scheme",
-        "inference",
-        "n_goals",
-    ]);
-    header.extend(layout.descriptor_columns);
-    header.extend([
-        "steps",
-        "reached",
-        "onset",
-        "total_assistance",
-        "accuracy",
-        "onset_s",
-        "time_to_goal_s",
-        "mode_switches",
-    ]);
-    w.write_record(&header)?;
-    let num = |x: f64| ryu::Buffer::new().format(x).to_string();
-    for (lead, r) in rows {
-        let o = &r.outcome;
-        let mut row = lead.clone();
-        row.extend([
-            r.group.name().to_string(),
-            r.trial.to_string(),
-            r.condition.name().to_string(),
-            r.info.inference.to_string(),
-            r.info.n_goals.to_string(),
-        ]);
-        row.extend(r.info.columns.iter().cloned());
-        row.extend([
-            o.steps.to_string(),
-            o.reached.to_string(),
-            num(o.onset()),
-            num(o.total_assistance()),
-            num(o.accuracy()),
-            num(o.onset_seconds()),
-            o.time_to_goal().map_or(String::new(), num),
-            o.mode_switches.to_string(),
-        ]);
-        w.write_record(&row)?;
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if self.done {
+            return;
+        }
+        let _ = fs::remove_dir_all(&self.stage);
+        for p in &self.created {
+            let _ = fs::remove_dir(p);
+        }
     }
-    w.into_inner().map_err(|e| anyhow!("csv: {e}"))
 }
+
+/// Opens `dir` and writes `artifacts` into it at once (for commands whose
+/// work is quick).
+pub fn write_all(
+    dir: &Path,
+    command: &'static str,
+    artifacts: &[Artifact],
+) -> Result<Vec<PathBuf>> {
+    let bytes: u64 = artifacts.iter().map(|a| a.bytes.len() as u64).sum();
+    OutputDir::open(dir, command, bytes)?.commit(artifacts)
+}
+
+pub use crate::table::{records_csv, records_csv_with};
 
 #[cfg(test)]
 mod tests {
@@ -270,57 +439,153 @@ mod tests {
         }
     }
 
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
     #[test]
     fn failed_write_leaves_the_previous_results_and_no_stage() {
         let root = tmp("fail");
         let dir = root.join("out");
-        write_all(&dir, &[art("a.txt", "old")]).unwrap();
-        // The second name is a path that cannot be a file in the stage.
-        let e = write_all(&dir, &[art("a.txt", "new"), art("no/such/b.txt", "b")]);
+        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
+        let e = write_all(
+            &dir,
+            "study",
+            &[art("a.txt", "new"), art("no/such/b.txt", "b")],
+        );
         assert!(e.is_err());
         assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "old");
-        let left: Vec<_> = fs::read_dir(&root)
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name())
-            .collect();
-        assert_eq!(left, vec![std::ffi::OsString::from("out")], "{left:?}");
+        // No stage, no lock file: only the directory.
+        assert_eq!(entries(&root), vec!["out"]);
         let _ = fs::remove_dir_all(root);
     }
 
     #[test]
-    fn a_new_run_replaces_ours_and_keeps_foreign_entries() {
+    fn a_new_run_replaces_its_earlier_run_and_keeps_foreign_entries() {
         let root = tmp("swap");
         let dir = root.join("out");
-        write_all(&dir, &[art("a.txt", "1"), art("old-only.txt", "1")]).unwrap();
+        write_all(
+            &dir,
+            "study",
+            &[art("a.txt", "1"), art("old-only.txt", "1")],
+        )
+        .unwrap();
         fs::create_dir_all(dir.join("arm")).unwrap();
         fs::write(dir.join("arm/x.csv"), "kept").unwrap();
-        write_all(&dir, &[art("a.txt", "2")]).unwrap();
+        fs::write(dir.join("mine.txt"), "user's").unwrap();
+        write_all(&dir, "study", &[art("a.txt", "2")]).unwrap();
         assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "2");
         assert_eq!(fs::read_to_string(dir.join("arm/x.csv")).unwrap(), "kept");
-        // Not in the new manifest, so foreign to it: kept, not mixed in.
-        assert_eq!(fs::read_to_string(dir.join("old-only.txt")).unwrap(), "1");
-        assert!(!dir.join(MANIFEST).exists());
+        assert_eq!(fs::read_to_string(dir.join("mine.txt")).unwrap(), "user's");
+        // The earlier run wrote it and this one replaces that run: gone.
+        assert!(!dir.join("old-only.txt").exists());
+        assert_eq!(entries(&dir), vec![MANIFEST, "a.txt", "arm", "mine.txt"]);
         let _ = fs::remove_dir_all(root);
     }
 
     #[test]
-    fn a_stage_left_by_a_killed_run_gives_back_foreign_entries() {
+    fn runs_that_share_no_file_share_the_directory() {
+        let root = tmp("share");
+        let dir = root.join("out");
+        write_all(&dir, "study", &[art("trials.csv", "s")]).unwrap();
+        write_all(&dir, "arm", &[art("arm_trials.csv", "a")]).unwrap();
+        write_all(&dir, "study", &[art("trials.csv", "s2")]).unwrap();
+        assert_eq!(fs::read_to_string(dir.join("arm_trials.csv")).unwrap(), "a");
+        assert_eq!(fs::read_to_string(dir.join("trials.csv")).unwrap(), "s2");
+        let _ = fs::remove_dir_all(root);
+    }
+
+    #[test]
+    fn a_stage_left_by_a_dead_run_gives_back_what_it_took() {
         // A run killed after moving the foreign "arm" into its stage and
         // before the exchange: the next run restores "arm" and drops the
         // stage's half of the new results.
         let root = tmp("recover");
         let dir = root.join("out");
-        write_all(&dir, &[art("a.txt", "old")]).unwrap();
-        let stage = root.join(".out.new-1");
+        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
+        // No process has pid 2^22 + 1 (beyond Linux's pid_max default).
+        let token = "0123456789abcdef";
+        let stage = root.join(format!(".out.host-sim-stage.4194305.{token}"));
         fs::create_dir_all(stage.join("arm")).unwrap();
-        fs::write(stage.join(MANIFEST), "a.txt\n").unwrap();
+        let m = Manifest::next(None, "study", ["a.txt".to_string()].into(), token);
+        fs::write(stage.join(MANIFEST), m.bytes()).unwrap();
         fs::write(stage.join("a.txt"), "half").unwrap();
         fs::write(stage.join("arm/x.csv"), "kept").unwrap();
-        write_all(&dir, &[art("a.txt", "new")]).unwrap();
+        // Look-alikes that are not stages: a user's own directories.
+        let lookalikes = [
+            ".out.host-sim-stage.4194305.0123456789abcdeg",
+            ".out.host-sim-stage.4194305.0123456789abcdef0",
+            ".out.new-4194305",
+        ];
+        for l in lookalikes {
+            fs::create_dir_all(root.join(l)).unwrap();
+            fs::write(root.join(l).join("mine"), "x").unwrap();
+        }
+        write_all(&dir, "study", &[art("a.txt", "new")]).unwrap();
         assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "new");
         assert_eq!(fs::read_to_string(dir.join("arm/x.csv")).unwrap(), "kept");
         assert!(!stage.exists());
+        for l in lookalikes {
+            assert!(root.join(l).join("mine").exists(), "{l} was touched");
+            assert!(!dir.join(l).exists(), "{l} moved into the results");
+        }
+        let _ = fs::remove_dir_all(root);
+    }
+
+    #[test]
+    fn a_live_owners_stage_is_left_alone() {
+        let root = tmp("live");
+        let dir = root.join("out");
+        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
+        // Our own pid: alive.
+        let stage = root.join(format!(
+            ".out.host-sim-stage.{}.0123456789abcdef",
+            std::process::id()
+        ));
+        fs::create_dir_all(&stage).unwrap();
+        write_all(&dir, "study", &[art("a.txt", "new")]).unwrap();
+        assert!(stage.exists());
+        let _ = fs::remove_dir_all(root);
+    }
+
+    #[test]
+    fn a_symbolic_link_is_written_through_and_kept() {
+        let root = tmp("link");
+        let target = root.join("real");
+        write_all(&target, "study", &[art("a.txt", "old")]).unwrap();
+        #[cfg(unix)]
+        {
+            let link = root.join("link");
+            std::os::unix::fs::symlink(&target, &link).unwrap();
+            write_all(&link, "study", &[art("a.txt", "new")]).unwrap();
+            assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+            assert_eq!(fs::read_to_string(target.join("a.txt")).unwrap(), "new");
+        }
+        let _ = fs::remove_dir_all(root);
+    }
+
+    #[test]
+    fn unusable_names_fail_before_anything_is_made() {
+        let root = tmp("names");
+        for bad in [root.join(".."), PathBuf::from("/"), PathBuf::from(".")] {
+            let e = OutputDir::open(&bad, "study", 0).unwrap_err().to_string();
+            assert!(e.contains("no usable name"), "{e}");
+        }
+        let long = root.join("a/b").join("x".repeat(220));
+        let e = OutputDir::open(&long, "study", 0).unwrap_err().to_string();
+        assert!(e.contains("too long"), "{e}");
+        // The parents it would have made are not left behind.
+        assert!(!root.join("a").exists());
+        let e = OutputDir::open(&root.join("big"), "study", u64::MAX)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not enough free space"), "{e}");
         let _ = fs::remove_dir_all(root);
     }
 }

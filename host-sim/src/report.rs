@@ -205,6 +205,9 @@ pub fn summary_json<S: Study>(study: &S, stats: &[GroupStats]) -> serde_json::Va
         .map(|g| (g.group.name().to_string(), group_json(g)))
         .collect();
     let mut doc = serde_json::Map::new();
+    if let serde_json::Value::Object(p) = crate::provenance::json() {
+        doc.extend(p);
+    }
     doc.insert("config".into(), study.config_json());
     doc.insert("seed".into(), study.seed().into());
     doc.insert(

@@ -15,7 +15,6 @@ use crate::analysis::{GroupStats, analyse, value};
 use crate::catalog::{Condition, Group};
 use crate::config::{Preset, SpaceName, StudyConfig};
 use crate::engine::{Record, Study, progress_bar, run_trials};
-use crate::episode::Outcome;
 use crate::output::{Artifact, records_csv_with};
 use crate::plot::{self, BoxData, BoxGroup, Figure, Kind};
 use crate::point::PointStudy;
@@ -25,7 +24,6 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::ops::Range;
-use std::path::Path;
 
 /// Cells a sweep may have unless `--yes` is given.
 pub const DEFAULT_MAX_CELLS: usize = 64;
@@ -86,11 +84,15 @@ impl Grid {
     /// the file's, which win over `base`'s (a config file's keys over the
     /// preset, for every cell). Every cell's configuration is built and
     /// validated here, so a bad key or value fails before anything runs.
+    ///
+    /// `max_cells` (`--max-cells`, `None` with `--yes`) is checked first,
+    /// on the factors' level counts alone, before any cell is built.
     pub fn parse(
         text: &str,
         base: Option<toml::Table>,
         trials: Option<u32>,
         seed: Option<u64>,
+        max_cells: Option<usize>,
     ) -> Result<Grid> {
         let file: GridFile = toml::from_str(text)
             .map_err(|e| anyhow!("{}", crate::config::one_line(&e.to_string())))?;
@@ -129,6 +131,29 @@ impl Grid {
             }
             factors.push(Factor { key, values });
         }
+        // Keys sort, so a key inside a table follows the table's key.
+        for w in factors.windows(2) {
+            if w[1].key.starts_with(&format!("{}.", w[0].key)) {
+                bail!(
+                    "grid keys `{}` and `{}` overlap (one is inside the other): vary one of them",
+                    w[0].key,
+                    w[1].key
+                );
+            }
+        }
+        let count = factors
+            .iter()
+            .try_fold(1usize, |n, f| n.checked_mul(f.values.len()));
+        match (count, max_cells) {
+            (None, _) => bail!(
+                "the grid has more cells than can be counted ({} factors)",
+                factors.len()
+            ),
+            (Some(n), Some(max)) if n > max => {
+                bail!("the grid has {n} cells, more than --max-cells {max} (pass --yes to run it)")
+            }
+            _ => {}
+        }
         let grid = Grid {
             preset,
             spaces: file.spaces.unwrap_or_else(|| base_config.spaces.clone()),
@@ -141,15 +166,35 @@ impl Grid {
             bail!("`spaces` is empty");
         }
         crate::config::validate_trials(grid.trials).map_err(|e| anyhow!("trials: {e}"))?;
+        if grid.count_units().is_none() {
+            bail!("the grid's units (cells x spaces x trials) overflow a 64-bit count");
+        }
         for cell in 0..grid.cells() {
             grid.config(cell)?;
         }
         Ok(grid)
     }
 
-    /// Number of cells (the product of the factors' level counts).
+    /// Number of cells (the product of the factors' level counts), or
+    /// `None` if it overflows.
+    pub fn count_cells(&self) -> Option<usize> {
+        self.factors
+            .iter()
+            .try_fold(1usize, |n, f| n.checked_mul(f.values.len()))
+    }
+
+    /// [`Grid::count_cells`] of a grid that has been checked (by
+    /// [`Grid::parse`] or a shard's reader): never overflows.
     pub fn cells(&self) -> usize {
-        self.factors.iter().map(|f| f.values.len()).product()
+        self.count_cells().unwrap_or(0)
+    }
+
+    /// Work units, `cells x spaces x trials`, or `None` on overflow.
+    pub fn count_units(&self) -> Option<u64> {
+        u64::try_from(self.count_cells()?)
+            .ok()?
+            .checked_mul(self.spaces.len() as u64)?
+            .checked_mul(u64::from(self.trials))
     }
 
     /// The level index of every factor in `cell` (the last factor fastest).
@@ -213,9 +258,9 @@ impl Grid {
         Ok(c)
     }
 
-    /// Work units: `cells x spaces x trials`.
+    /// Work units: `cells x spaces x trials` (of a checked grid).
     pub fn units(&self) -> u64 {
-        self.cells() as u64 * self.spaces.len() as u64 * u64::from(self.trials)
+        self.count_units().unwrap_or(0)
     }
 
     /// The units of shard `k` (1-based) of `n`.
@@ -278,7 +323,7 @@ pub struct CellRecord {
 }
 
 /// The study of every cell, built once.
-fn studies(grid: &Grid) -> Result<Vec<PointStudy>> {
+pub(crate) fn studies(grid: &Grid) -> Result<Vec<PointStudy>> {
     (0..grid.cells())
         .map(|c| grid.config(c).map(PointStudy::new))
         .collect()
@@ -311,246 +356,6 @@ pub fn run_units(grid: &Grid, units: Range<u64>, quiet: bool) -> Result<Vec<Cell
     }
     bar.finish_and_clear();
     Ok(out)
-}
-
-// ---------------------------------------------------------------- shards
-
-/// What a shard directory's `shard.json` holds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ShardInfo {
-    /// Always `host-sim sweep shard`.
-    pub format: String,
-    /// The host-sim version that ran it.
-    pub version: String,
-    /// The grid, seed and trials.
-    pub grid: Grid,
-    /// `K` (1-based).
-    pub shard: u32,
-    /// `N`.
-    pub of: u32,
-    /// The units it ran.
-    pub units: [u64; 2],
-    /// Records in `records.bin`.
-    pub records: u64,
-}
-
-const SHARD_FORMAT: &str = "host-sim sweep shard";
-/// The shard description file.
-pub const SHARD_INFO: &str = "shard.json";
-/// The shard's records (postcard, exact bits).
-pub const SHARD_RECORDS: &str = "records.bin";
-
-/// A record as a shard stores it: enough to rebuild the [`Record`] (its
-/// trial description is drawn again from the seed, its step limit and
-/// period come from the cell's configuration).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct StoredRecord {
-    cell: u32,
-    space: u8,
-    trial: u32,
-    condition: u8,
-    steps: u32,
-    reached: bool,
-    onset_step: Option<u32>,
-    assisted_steps: u32,
-    correct_steps: u32,
-    mode_switches: u32,
-    stalled: bool,
-}
-
-/// The artifacts of shard `k` of `n`.
-pub fn shard_artifacts(
-    grid: &Grid,
-    k: u32,
-    n: u32,
-    units: Range<u64>,
-    records: &[CellRecord],
-) -> Result<Vec<Artifact>> {
-    let conditions = PointStudy::new(grid.config(0)?).conditions();
-    let stored: Vec<StoredRecord> = records
-        .iter()
-        .map(|r| {
-            let o = &r.record.outcome;
-            let Group::Space(space) = r.record.group else {
-                bail!("a sweep runs point-robot spaces only");
-            };
-            Ok(StoredRecord {
-                cell: r.cell as u32,
-                space: grid
-                    .spaces
-                    .iter()
-                    .position(|s| s.space() == space)
-                    .unwrap_or(0) as u8,
-                trial: r.record.trial,
-                condition: conditions
-                    .iter()
-                    .position(|c| *c == r.record.condition)
-                    .unwrap_or(0) as u8,
-                steps: o.steps,
-                reached: o.reached,
-                onset_step: o.onset_step,
-                assisted_steps: o.assisted_steps,
-                correct_steps: o.correct_steps,
-                mode_switches: o.mode_switches,
-                stalled: o.stalled,
-            })
-        })
-        .collect::<Result<_>>()?;
-    let info = ShardInfo {
-        format: SHARD_FORMAT.into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        grid: grid.clone(),
-        shard: k,
-        of: n,
-        units: [units.start, units.end],
-        records: stored.len() as u64,
-    };
-    Ok(vec![
-        Artifact {
-            name: SHARD_INFO.into(),
-            bytes: serde_json::to_vec_pretty(&info)?,
-        },
-        Artifact {
-            name: SHARD_RECORDS.into(),
-            bytes: postcard::to_allocvec(&stored).map_err(|e| anyhow!("shard records: {e}"))?,
-        },
-    ])
-}
-
-/// Reads shard directories, checks that they are every shard of one sweep
-/// exactly once, and returns the grid and the records in unit order.
-pub fn read_shards(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
-    let mut shards: Vec<(ShardInfo, Vec<StoredRecord>, &Path)> = Vec::new();
-    for dir in dirs {
-        let info_path = dir.join(SHARD_INFO);
-        let text = std::fs::read_to_string(&info_path).with_context(|| {
-            format!(
-                "{} is not a shard directory (no {SHARD_INFO})",
-                dir.display()
-            )
-        })?;
-        let info: ShardInfo = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a sweep shard description", info_path.display()))?;
-        if info.format != SHARD_FORMAT {
-            bail!("{}: not a sweep shard description", info_path.display());
-        }
-        let bytes = std::fs::read(dir.join(SHARD_RECORDS))
-            .with_context(|| format!("{}: cannot read {SHARD_RECORDS}", dir.display()))?;
-        let stored: Vec<StoredRecord> = postcard::from_bytes(&bytes)
-            .map_err(|e| anyhow!("{}: {SHARD_RECORDS} is damaged: {e}", dir.display()))?;
-        if stored.len() as u64 != info.records {
-            bail!(
-                "{}: {SHARD_RECORDS} holds {} records, {SHARD_INFO} says {}",
-                dir.display(),
-                stored.len(),
-                info.records
-            );
-        }
-        shards.push((info, stored, dir));
-    }
-    let Some((first, _, first_dir)) = shards.first() else {
-        bail!("no shard directories given");
-    };
-    let (grid, n, version) = (first.grid.clone(), first.of, first.version.clone());
-    for (info, _, dir) in &shards {
-        if info.version != version {
-            bail!(
-                "{} was made by host-sim {}, {} by {}: shards must come from one version",
-                dir.display(),
-                info.version,
-                first_dir.display(),
-                version
-            );
-        }
-        if info.grid != grid {
-            bail!(
-                "{} and {} come from different sweeps (grid, seed or trials differ)",
-                dir.display(),
-                first_dir.display()
-            );
-        }
-        if info.of != n {
-            bail!(
-                "{} is shard {}/{} but {} is shard {}/{}",
-                dir.display(),
-                info.shard,
-                info.of,
-                first_dir.display(),
-                first.shard,
-                n
-            );
-        }
-        if info.units != {
-            let r = grid.shard_units(info.shard, n);
-            [r.start, r.end]
-        } {
-            bail!(
-                "{}: its units do not match shard {}/{n}",
-                dir.display(),
-                info.shard
-            );
-        }
-    }
-    for k in 1..=n {
-        let count = shards.iter().filter(|(i, _, _)| i.shard == k).count();
-        if count == 0 {
-            bail!("shard {k}/{n} is missing");
-        }
-        if count > 1 {
-            bail!("shard {k}/{n} is given {count} times");
-        }
-    }
-    shards.sort_by_key(|(i, _, _)| i.shard);
-    let studies = studies(&grid)?;
-    let mut out = Vec::new();
-    for (_, stored, _) in shards {
-        for s in stored {
-            out.push(rebuild(&grid, &studies, &s)?);
-        }
-    }
-    Ok((grid, out))
-}
-
-/// The record a stored one came from (its trial drawn again for the
-/// description).
-fn rebuild(grid: &Grid, studies: &[PointStudy], s: &StoredRecord) -> Result<CellRecord> {
-    let cell = s.cell as usize;
-    let study = studies
-        .get(cell)
-        .ok_or_else(|| anyhow!("a shard record names cell {cell}, which the grid does not have"))?;
-    let space = grid
-        .spaces
-        .get(usize::from(s.space))
-        .ok_or_else(|| anyhow!("a shard record names an unknown space"))?
-        .space();
-    let condition = *study
-        .conditions()
-        .get(usize::from(s.condition))
-        .ok_or_else(|| anyhow!("a shard record names an unknown condition"))?;
-    let group = Group::Space(space);
-    let trial = study.draw(group, s.trial)?;
-    Ok(CellRecord {
-        cell,
-        record: Record {
-            group,
-            trial: s.trial,
-            condition,
-            info: study.info(&trial),
-            outcome: Outcome {
-                steps: s.steps,
-                // The protocol's, as every run of the cell has them.
-                max_steps: study.config.world.steps,
-                dt: study.config.controller.dt,
-                reached: s.reached,
-                onset_step: s.onset_step,
-                assisted_steps: s.assisted_steps,
-                correct_steps: s.correct_steps,
-                mode_switches: s.mode_switches,
-                stalled: s.stalled,
-                path: Vec::new(),
-            },
-        },
-    })
 }
 
 // ---------------------------------------------------------------- results
@@ -613,15 +418,18 @@ fn num(x: f64) -> String {
 /// asked, `trials.csv`.
 pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<Vec<Artifact>> {
     let studies = studies(grid)?;
-    let conditions = studies
-        .first()
-        .map(|s| s.conditions())
-        .ok_or_else(|| anyhow!("the grid has no cells"))?;
-    let compared: Vec<Condition> = conditions
-        .iter()
-        .copied()
-        .filter(|c| c.assisted() && *c != Condition::BASELINE)
-        .collect();
+    if studies.is_empty() {
+        bail!("the grid has no cells");
+    }
+    // Each cell's own conditions (a factor may change them); the schemes
+    // compared against GRD are every cell's, in order of first appearance.
+    let conditions: Vec<Vec<Condition>> = studies.iter().map(Study::conditions).collect();
+    let mut compared: Vec<Condition> = Vec::new();
+    for &c in conditions.iter().flatten() {
+        if c.assisted() && c != Condition::BASELINE && !compared.contains(&c) {
+            compared.push(c);
+        }
+    }
     let mut by_cell: Vec<Vec<&Record>> = vec![Vec::new(); grid.cells()];
     for r in records {
         if let Some(v) = by_cell.get_mut(r.cell) {
@@ -636,7 +444,7 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
     let mut cell_stats = Vec::new();
     for (cell, rs) in by_cell.iter().enumerate() {
         let owned: Vec<Record> = rs.iter().map(|r| (*r).clone()).collect();
-        for stats in analyse(&owned, &groups, &conditions) {
+        for stats in analyse(&owned, &groups, &conditions[cell]) {
             cell_stats.push(CellStats { cell, stats });
         }
     }
@@ -648,11 +456,11 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
         },
         Artifact {
             name: "sweep.json".into(),
-            bytes: serde_json::to_vec_pretty(&sweep_json(grid, &cell_stats))?,
+            bytes: serde_json::to_vec_pretty(&sweep_json(grid, &studies, &cell_stats))?,
         },
         Artifact {
             name: "sweep_report.md".into(),
-            bytes: report_md(grid, &by_cell, &compared).into_bytes(),
+            bytes: report_md(grid, &by_cell, &compared, &conditions).into_bytes(),
         },
     ];
     for (name, bytes) in plot::figures(&[effects_figure(grid, &by_cell, &compared)])? {
@@ -675,7 +483,7 @@ fn cells_csv(
     grid: &Grid,
     by_cell: &[Vec<&Record>],
     cell_stats: &[CellStats],
-    conditions: &[Condition],
+    conditions: &[Vec<Condition>],
 ) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = grid.header();
@@ -701,7 +509,7 @@ fn cells_csv(
             .copied()
             .filter(|r| r.group == g.group)
             .collect();
-        for &c in conditions {
+        for &c in &conditions[cs.cell] {
             let rate = g
                 .success
                 .iter()
@@ -752,7 +560,7 @@ fn median_of(x: &[f64]) -> f64 {
     }
 }
 
-fn sweep_json(grid: &Grid, cell_stats: &[CellStats]) -> serde_json::Value {
+fn sweep_json(grid: &Grid, studies: &[PointStudy], cell_stats: &[CellStats]) -> serde_json::Value {
     let cells: Vec<serde_json::Value> = (0..grid.cells())
         .map(|cell| {
             let factors: serde_json::Map<String, serde_json::Value> = grid
@@ -776,14 +584,22 @@ fn sweep_json(grid: &Grid, cell_stats: &[CellStats]) -> serde_json::Value {
                     )
                 })
                 .collect();
-            serde_json::json!({"cell": cell, "factors": factors, "spaces": spaces})
+            let study = &studies[cell];
+            let conditions: Vec<&str> = study.conditions().iter().map(|c| c.name()).collect();
+            serde_json::json!({
+                "cell": cell,
+                "factors": factors,
+                "conditions": conditions,
+                "config": study.config,
+                "spaces": spaces,
+            })
         })
         .collect();
-    serde_json::json!({
-        "version": env!("CARGO_PKG_VERSION"),
-        "grid": grid,
-        "cells": cells,
-    })
+    let mut doc = crate::provenance::json();
+    doc["version"] = env!("CARGO_PKG_VERSION").into();
+    doc["grid"] = serde_json::to_value(grid).unwrap_or_default();
+    doc["cells"] = cells.into();
+    doc
 }
 
 /// Per factor level and scheme: the paired success difference against GRD
@@ -805,7 +621,12 @@ fn marginal(
     (m, lo, hi, d.len())
 }
 
-fn report_md(grid: &Grid, by_cell: &[Vec<&Record>], compared: &[Condition]) -> String {
+fn report_md(
+    grid: &Grid,
+    by_cell: &[Vec<&Record>],
+    compared: &[Condition],
+    conditions: &[Vec<Condition>],
+) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Sweep report\n");
     let _ = writeln!(
@@ -821,6 +642,19 @@ fn report_md(grid: &Grid, by_cell: &[Vec<&Record>], compared: &[Condition]) -> S
             .join(", "),
         grid.cells()
     );
+    let names = |cs: &[Condition]| cs.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ");
+    if conditions.windows(2).all(|w| w[0] == w[1]) {
+        let _ = writeln!(s, "Every cell runs {}.\n", names(&conditions[0]));
+    } else {
+        let _ = writeln!(
+            s,
+            "The cells run different conditions (a factor sets them); a scheme's marginal effects are over the cells that run it.\n\n| cell | factors | conditions |\n|---:|---|---|"
+        );
+        for (cell, cs) in conditions.iter().enumerate() {
+            let _ = writeln!(s, "| {cell} | {} | {} |", grid.describe(cell), names(cs));
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "## Marginal effects on success against GRD\n");
     for (fi, f) in grid.factors.iter().enumerate() {
         let _ = writeln!(s, "### `{}`\n", f.key);
@@ -986,6 +820,8 @@ pub fn coverage(records: &[CellRecord]) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shard::{read_shards, shard_artifacts};
+    use std::path::Path;
 
     const GRID: &str = r#"
 spaces = ["r2"]
@@ -997,7 +833,7 @@ trials = 6
 
     #[test]
     fn cells_are_the_product_in_mixed_radix_order() {
-        let g = Grid::parse(GRID, None, None, None).unwrap();
+        let g = Grid::parse(GRID, None, None, None, None).unwrap();
         assert_eq!(g.cells(), 6);
         // Keys sort: controller... first, so inference.dnf.lambda is fastest.
         assert_eq!(g.levels(0), vec![0, 0]);
@@ -1011,7 +847,7 @@ trials = 6
 
     #[test]
     fn shards_partition_the_units() {
-        let g = Grid::parse(GRID, None, None, None).unwrap();
+        let g = Grid::parse(GRID, None, None, None, None).unwrap();
         assert_eq!(g.units(), 36);
         let ranges: Vec<_> = (1..=5).map(|k| g.shard_units(k, 5)).collect();
         assert_eq!(ranges[0].start, 0);
@@ -1023,7 +859,7 @@ trials = 6
 
     #[test]
     fn bad_grids_are_refused_with_the_reason() {
-        let err = |t: &str| format!("{:#}", Grid::parse(t, None, None, None).unwrap_err());
+        let err = |t: &str| format!("{:#}", Grid::parse(t, None, None, None, None).unwrap_err());
         assert!(err("[grid]\n\"controller.nope\" = [1]\n").contains("not a configuration key"));
         assert!(err("[grid]\n\"inference.dnf.lambda\" = []\n").contains("empty list"));
         assert!(err("[grid]\n\"inference.dnf.lambda\" = 3\n").contains("list of values"));
@@ -1046,7 +882,7 @@ trials = 6
 
     #[test]
     fn sharded_and_merged_records_equal_the_whole_run() {
-        let g = Grid::parse(GRID, None, Some(3), None).unwrap();
+        let g = Grid::parse(GRID, None, Some(3), None, None).unwrap();
         let whole = run_units(&g, 0..g.units(), true).unwrap();
         let dir = std::env::temp_dir().join(format!("sweep-test-{}", std::process::id()));
         let mut dirs = Vec::new();

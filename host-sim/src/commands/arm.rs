@@ -25,5 +25,5 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     c.seed = a.run.seed.unwrap_or(c.seed);
     c.precision = a.run.precision.unwrap_or(c.precision);
     c.validate()?;
-    super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, quiet)
+    super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, "arm", quiet)
 }

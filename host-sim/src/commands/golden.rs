@@ -33,6 +33,7 @@ pub fn run(a: Args) -> Result<()> {
     let (n32, n64) = (b32.len(), b64.len());
     write_all(
         &a.out,
+        "golden",
         &[
             Artifact {
                 name: "golden_f32.bin".into(),

@@ -39,6 +39,10 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "results-hil")]
     pub out: PathBuf,
+    /// Allow `--threads` above the cores available (each board is a QEMU
+    /// process that keeps a core busy).
+    #[arg(long)]
+    pub force_threads: bool,
 }
 
 /// What `hil.json` records of the run.
@@ -73,12 +77,20 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         selection_budget: Some(a.selection_budget),
     })?;
     config.precision = Precision::F32;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = match a.run.threads {
         Some(0) => bail!("--threads must be at least 1"),
+        Some(t) if t > cores && !a.force_threads => bail!(
+            "--threads {t} is more than the {cores} cores available (one QEMU board each): pass --force-threads to run them anyway"
+        ),
         Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => cores,
     };
+    let pool = super::pool(Some(threads))?;
     let image = a.image.clone().unwrap_or_else(|| a.target.default_image());
+    let mut points = PointStudy::new(config);
+    // Everything that can fail is checked before the boards start.
+    let dir = super::open_for(&points, &a.out, "hil")?;
     let boards = Arc::new(Boards::start(a.target, &image, threads)?);
     if !quiet {
         eprintln!(
@@ -90,10 +102,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             image.display()
         );
     }
-    let mut points = PointStudy::new(config);
     points.board = Some(Arc::clone(&boards));
     let summary_boards = Arc::clone(&boards);
-    super::run_and_write_with(&points, Some(threads), &a.out, quiet, move || {
+    super::run_and_write_with(&points, &pool, dir, &a.out, quiet, move || {
         let reports = summary_boards.reports()?;
         let summary = HilSummary {
             target: a.target,

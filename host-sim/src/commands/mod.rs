@@ -53,7 +53,7 @@ pub mod trial;
 
 use crate::analysis::analyse;
 use crate::engine::{Study, run_study};
-use crate::output::{check_writable, write_all};
+use crate::output::{BASE_ESTIMATE, OutputDir};
 use crate::report::{Sensitivity, console_summary, outputs};
 use anyhow::{Context, Result, bail};
 use std::path::Path;
@@ -92,28 +92,48 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .context("cannot start worker threads")
 }
 
-/// Runs a whole study on `threads` and writes every output into `out`:
-/// the one path of the point-robot and the arm studies.
+/// Bytes a row of `trials.csv` takes at most, in the free-space estimate
+/// (the longest rows, SE(3)'s, are about 110).
+pub const ROW_BYTES: u64 = 160;
+
+/// Opens `out` for a run of `command` writing `study`'s results: the
+/// checks of [`OutputDir::open`], with the study's size as the estimate.
+pub fn open_for<S: Study>(study: &S, out: &Path, command: &'static str) -> Result<OutputDir> {
+    let rows = u64::from(study.trials())
+        .saturating_mul(study.groups().len() as u64)
+        .saturating_mul(study.conditions().len() as u64);
+    OutputDir::open(
+        out,
+        command,
+        rows.saturating_mul(ROW_BYTES).saturating_add(BASE_ESTIMATE),
+    )
+}
+
+/// Runs a whole study on `threads` and writes every output into `out`
+/// (as `command`'s results): the one path of the point-robot and the arm
+/// studies.
 pub fn run_and_write<S: Study>(
     study: &S,
     threads: Option<usize>,
     out: &Path,
+    command: &'static str,
     quiet: bool,
 ) -> Result<()> {
-    run_and_write_with(study, threads, out, quiet, || Ok(Vec::new()))
+    let pool = pool(threads)?;
+    let dir = open_for(study, out, command)?;
+    run_and_write_with(study, &pool, dir, out, quiet, || Ok(Vec::new()))
 }
 
-/// [`run_and_write`], with more files (made after the run) written in the
-/// same all-or-nothing step.
+/// [`run_and_write`] into an opened directory, with more files (made after
+/// the run) written in the same all-or-nothing step.
 pub fn run_and_write_with<S: Study>(
     study: &S,
-    threads: Option<usize>,
+    pool: &rayon::ThreadPool,
+    dir: OutputDir,
     out: &Path,
     quiet: bool,
     extra: impl FnOnce() -> Result<Vec<crate::output::Artifact>>,
 ) -> Result<()> {
-    let pool = pool(threads)?;
-    check_writable(out)?;
     let t0 = Instant::now();
     let records = pool.install(|| run_study(study, quiet))?;
     let seconds = t0.elapsed().as_secs_f64();
@@ -129,7 +149,7 @@ pub fn run_and_write_with<S: Study>(
     }
     let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity)?;
     artifacts.extend(extra()?);
-    let written = write_all(out, &artifacts)?;
+    let written = dir.commit(&artifacts)?;
     let conditions = study.conditions();
     say_raw!("{}", console_summary(&stats, &conditions));
     let trials = records.len() / conditions.len().max(1);

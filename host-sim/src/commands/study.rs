@@ -58,5 +58,5 @@ pub fn config(a: &Args) -> Result<StudyConfig> {
 /// Runs it.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let study = PointStudy::new(config(&a)?);
-    super::run_and_write(&study, a.run.threads, &a.out, quiet)
+    super::run_and_write(&study, a.run.threads, &a.out, "study", quiet)
 }

@@ -2,12 +2,10 @@
 //! shards, and the merge of shards into the whole run's outputs.
 
 use crate::config::{parse_table, read_text};
-use crate::output::{check_writable, write_all};
-use crate::sweep::{
-    DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, read_shards, run_units,
-    shard_artifacts,
-};
-use anyhow::{Context, Result, bail};
+use crate::output::{BASE_ESTIMATE, OutputDir};
+use crate::shard::{read_shards, shard_artifacts};
+use crate::sweep::{DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, run_units};
+use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -55,6 +53,24 @@ pub struct MergeArgs {
     pub out: PathBuf,
 }
 
+/// Conditions a cell runs, at most (the free-space estimate's).
+const MAX_CONDITIONS: u64 = 8;
+/// Bytes a shard stores per run, at most (postcard varints, with room).
+const SHARD_RECORD_BYTES: u64 = 48;
+/// Bytes a cell adds to `cells.csv` and `sweep.json`, at most.
+const CELL_BYTES: u64 = 256 << 10;
+
+/// The free space a sweep's or merge's outputs need, about.
+fn sweep_estimate(cells: usize, runs: u64, trials_csv: bool) -> u64 {
+    let mut bytes = (cells as u64)
+        .saturating_mul(CELL_BYTES)
+        .saturating_add(BASE_ESTIMATE);
+    if trials_csv {
+        bytes = bytes.saturating_add(runs.saturating_mul(super::ROW_BYTES));
+    }
+    bytes
+}
+
 /// Runs `sweep`.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let mut base = match &a.run.config {
@@ -69,28 +85,44 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         base.get_or_insert_with(toml::Table::new)
             .insert("precision".into(), toml::Value::String(name.into()));
     }
-    let grid = Grid::parse(&read_text(&a.grid)?, base, a.run.trials, a.run.seed)
-        .with_context(|| format!("grid {}", a.grid.display()))?;
-    let cells = grid.cells();
-    if cells > a.max_cells && !a.yes {
-        bail!(
-            "the grid has {cells} cells, more than --max-cells {} (pass --yes to run it)",
-            a.max_cells
-        );
-    }
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let max_cells = (!a.yes).then_some(a.max_cells);
+    let grid = Grid::parse(
+        &read_text(&a.grid)?,
+        base,
+        a.run.trials,
+        a.run.seed,
+        max_cells,
+    )
+    .with_context(|| format!("grid {}", a.grid.display()))?;
+    let cells = grid.cells();
     let pool = super::pool(a.run.threads)?;
-    check_writable(&a.out)?;
-    let t0 = Instant::now();
     let (k, n) = shard.unwrap_or((1, 1));
     let units = grid.shard_units(k, n);
+    // A unit runs every condition of its cell: at most every scheme and
+    // the no-assistance control.
+    let runs = (units.end - units.start).saturating_mul(MAX_CONDITIONS);
+    let estimate = match shard {
+        Some(_) => runs.saturating_mul(SHARD_RECORD_BYTES),
+        None => sweep_estimate(cells, runs, a.trials_csv),
+    };
+    let dir = OutputDir::open(
+        &a.out,
+        if shard.is_some() {
+            "sweep --shard"
+        } else {
+            "sweep"
+        },
+        estimate,
+    )?;
+    let t0 = Instant::now();
     let records = pool.install(|| run_units(&grid, units.clone(), quiet))?;
     let seconds = t0.elapsed().as_secs_f64();
     let artifacts = match shard {
         Some((k, n)) => shard_artifacts(&grid, k, n, units.clone(), &records)?,
         None => outputs(&grid, &records, a.trials_csv)?,
     };
-    let written = write_all(&a.out, &artifacts)?;
+    let written = dir.commit(&artifacts)?;
     let what = match shard {
         Some((k, n)) => format!(
             "shard {k}/{n}: units {}..{} of {}",
@@ -117,9 +149,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
 pub fn merge(a: MergeArgs) -> Result<()> {
     let dirs: Vec<&Path> = a.shards.iter().map(PathBuf::as_path).collect();
     let (grid, records) = read_shards(&dirs)?;
-    check_writable(&a.out)?;
+    let estimate = sweep_estimate(grid.cells(), records.len() as u64, a.trials_csv);
+    let dir = OutputDir::open(&a.out, "merge", estimate)?;
     let artifacts = outputs(&grid, &records, a.trials_csv)?;
-    let written = write_all(&a.out, &artifacts)?;
+    let written = dir.commit(&artifacts)?;
     let (cells, trials) = coverage(&records);
     say!(
         "merged {} shards: {cells} cells, {trials} trials ({} runs); wrote {} files to {}",

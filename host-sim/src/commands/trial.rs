@@ -4,7 +4,7 @@
 use crate::catalog::Group;
 use crate::config::{Preset, SpaceName, StudyConfig};
 use crate::engine::Study;
-use crate::output::{Artifact, check_writable, write_all};
+use crate::output::{Artifact, OutputDir};
 use crate::plot;
 use crate::point::PointStudy;
 use anyhow::Result;
@@ -39,7 +39,7 @@ pub fn run(a: Args) -> Result<()> {
     config.seed = a.seed;
     config.validate()?;
     let study = PointStudy::new(config);
-    check_writable(&a.out)?;
+    let dir = OutputDir::open(&a.out, "trial", crate::output::BASE_ESTIMATE)?;
     let space = a.space.space();
     let setup = study.draw(Group::Space(space), a.index)?;
     let runs = study
@@ -86,7 +86,7 @@ pub fn run(a: Args) -> Result<()> {
             "inference": setup.inference.name(), "outcomes": rows,
         }))?,
     });
-    write_all(&a.out, &artifacts)?;
+    dir.commit(&artifacts)?;
     say!("{caption}");
     for (c, o) in &runs {
         say!(
