@@ -194,7 +194,8 @@ impl ArmConfig {
             bail!("min_separation must be a non-negative number of metres");
         }
         self.user.validate("user")?;
-        self.stop.validate("stop")?;
+        self.stop.validate("stop", self.workspace.max_radius)?;
+        crate::config::validate_dt("dt", self.dt)?;
         validate_schemes(&self.schemes)?;
         self.controller(Condition::BASELINE)
             .validate()

@@ -420,7 +420,8 @@ impl StudyConfig {
         if w.steps == 0 || w.steps > 100_000 {
             bail!("world.steps must be in 1..=100000");
         }
-        w.stop.validate("world.stop")?;
+        w.stop.validate("world.stop", w.workspace)?;
+        validate_dt("controller.dt", self.controller.dt)?;
         w.user.validate("world.user")?;
         validate_schemes(&self.schemes)?;
         for (i, sp) in self.spaces.iter().enumerate() {
@@ -457,6 +458,19 @@ pub const MAX_WORKSPACE: f64 = 100.0;
 
 /// The largest config file read (bytes).
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// The shortest control period accepted (s): 10 kHz.
+pub const MIN_DT: f64 = 1e-4;
+/// The longest control period accepted (s).
+pub const MAX_DT: f64 = 1.0;
+
+/// Checks a control period against [[`MIN_DT`], [`MAX_DT`]].
+pub fn validate_dt(key: &str, dt: f64) -> Result<()> {
+    if !(MIN_DT..=MAX_DT).contains(&dt) {
+        bail!("{key} must lie in [{MIN_DT:e}, {MAX_DT}] s (got {dt:e})");
+    }
+    Ok(())
+}
 
 /// Checks a trial count against 1..=[`MAX_TRIALS`].
 pub fn validate_trials(trials: u32) -> Result<()> {
@@ -510,7 +524,7 @@ pub fn conditions(schemes: &[SelectionScheme], control: bool) -> Vec<Condition> 
 
 /// Parses TOML text into a table, with the parser's message on one line.
 pub fn parse_table(text: &str) -> Result<toml::Table> {
-    toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", one_line(&e.to_string())))
+    toml::from_str(text).map_err(|e| anyhow::anyhow!("{}", toml_error(&e)))
 }
 
 /// `base` with the keys of `overlay` replaced: tables merge key by key,
@@ -522,7 +536,7 @@ pub fn overlay<T: Serialize + DeserializeOwned>(base: &T, overlay: toml::Table) 
     merge(&mut merged, overlay);
     toml::Value::Table(merged)
         .try_into()
-        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", one_line(&e.to_string())))
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", toml_error(&e)))
 }
 
 /// Whether a table is an externally tagged enum value (`{ Variant = ... }`:
@@ -567,6 +581,26 @@ pub fn read_text(path: &Path) -> Result<String> {
     }
     String::from_utf8(bytes)
         .map_err(|_| anyhow::anyhow!("config file {} is not UTF-8 text", path.display()))
+}
+
+/// The longest piece of a TOML file a parser message quotes.
+const QUOTE_CHARS: usize = 60;
+
+/// A TOML parser message on one line, its quote of the offending line cut
+/// to [`QUOTE_CHARS`] characters (a 10 KB line is not echoed whole).
+pub fn toml_error(e: &toml::de::Error) -> String {
+    one_line(&e.to_string())
+        .split(' ')
+        .map(|w| {
+            if w.chars().count() > QUOTE_CHARS {
+                let head: String = w.chars().take(QUOTE_CHARS).collect();
+                format!("{head}...")
+            } else {
+                w.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Squeezes a multi-line parser message onto one line.

@@ -77,9 +77,30 @@ impl StopRule {
         }
     }
 
-    /// Checks every value, naming the first bad one under `key`.
-    pub fn validate(&self, key: &str) -> Result<()> {
+    /// Checks every value, naming the first bad one under `key`:
+    /// non-negative, a translational threshold below `extent` (the
+    /// workspace's half-width, m: a tolerance that large is no longer a
+    /// goal region) and a rotational one below pi (every wrapped angle is
+    /// within pi, so such a tolerance always holds).
+    pub fn validate(&self, key: &str, extent: f64) -> Result<()> {
         let ok = |x: f64| x.is_finite() && x >= 0.0;
+        let (t, r) = match *self {
+            StopRule::PerDimension {
+                translation,
+                rotation,
+            }
+            | StopRule::Norms {
+                translation,
+                rotation,
+            } => (translation, rotation),
+            StopRule::Absolute { distance } => (distance, 0.0),
+            StopRule::Relative { angle, .. } => (0.0, angle),
+        };
+        if t >= extent || r >= core::f64::consts::PI {
+            return Err(anyhow!(
+                "{key}: thresholds of {t:e} m and {r:e} rad are not goal tolerances (translation must be below the workspace's half-width {extent} m, rotation below pi)"
+            ));
+        }
         let good = match *self {
             StopRule::PerDimension {
                 translation,

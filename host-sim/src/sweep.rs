@@ -94,8 +94,8 @@ impl Grid {
         seed: Option<u64>,
         max_cells: Option<usize>,
     ) -> Result<Grid> {
-        let file: GridFile = toml::from_str(text)
-            .map_err(|e| anyhow!("{}", crate::config::one_line(&e.to_string())))?;
+        let file: GridFile =
+            toml::from_str(text).map_err(|e| anyhow!("{}", crate::config::toml_error(&e)))?;
         let preset = file.preset.unwrap_or(Preset::Paper);
         if base.as_ref().is_some_and(|b| b.contains_key("preset")) {
             bail!("--config: set `preset` in the grid file, not in the base configuration");

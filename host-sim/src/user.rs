@@ -8,6 +8,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// The fastest simulated user accepted (m/s or rad/s per dimension).
+pub const MAX_SPEED: f64 = crate::config::MAX_WORKSPACE;
+
 /// How the simulated user chooses a command in the current mode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
@@ -62,16 +65,20 @@ impl UserModel {
 
     /// Checks every value, naming the first bad one under `key`.
     pub fn validate(&self, key: &str) -> anyhow::Result<()> {
-        let pos = |x: f64| x.is_finite() && x > 0.0;
+        // Positive, and at most MAX_SPEED (a user who crosses the largest
+        // workspace in a second).
+        let pos = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_SPEED;
         let prob = |p: f64| p.is_finite() && (0.0..=1.0).contains(&p);
         match *self {
             UserModel::Vertex { speed } if !pos(speed) => {
-                anyhow::bail!("{key}.speed must be a positive number")
+                anyhow::bail!("{key}.speed must be a positive number, at most {MAX_SPEED}")
             }
             UserModel::Deadband { speed, deadband }
                 if !(pos(speed) && deadband.is_finite() && deadband >= 0.0) =>
             {
-                anyhow::bail!("{key}.speed must be positive and {key}.deadband non-negative")
+                anyhow::bail!(
+                    "{key}.speed must be positive (at most {MAX_SPEED}) and {key}.deadband non-negative"
+                )
             }
             UserModel::Noisy {
                 speed,
@@ -80,7 +87,7 @@ impl UserModel {
                 max_scale_probability,
             } => {
                 if !pos(speed) {
-                    anyhow::bail!("{key}.speed must be positive");
+                    anyhow::bail!("{key}.speed must be positive, at most {MAX_SPEED}");
                 }
                 // 1/kappa is the direction noise's variance: keep it finite
                 // and the noise meaningful.
