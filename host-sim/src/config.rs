@@ -587,7 +587,7 @@ pub fn read_text(path: &Path) -> Result<String> {
 const QUOTE_CHARS: usize = 60;
 
 /// A TOML parser message on one line, its quote of the offending line cut
-/// to [`QUOTE_CHARS`] characters (a 10 KB line is not echoed whole).
+/// to 60 characters (a 10 KB line is not echoed whole).
 pub fn toml_error(e: &toml::de::Error) -> String {
     one_line(&e.to_string())
         .split(' ')

@@ -282,7 +282,7 @@ fn read_records(
 }
 
 /// Reads shard directories, checks that they are every shard of one sweep
-/// exactly once (and each shard whole, as [`read_records`] checks), and
+/// exactly once (and each shard whole: digest, decoding, unit coverage), and
 /// returns the grid and the records in unit order.
 pub fn read_shards(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
     let mut infos: Vec<(ShardInfo, &Path)> = Vec::new();
