@@ -52,7 +52,8 @@ fn board() -> Option<PathBuf> {
     None
 }
 
-/// The pids of the live processes whose parent is `parent` (Linux).
+/// The pids of the live QEMU boards (`qemu-system-arm ... -kernel IMAGE`;
+/// not the `--version` probe that precedes them) whose parent is `parent`.
 fn children(parent: u32) -> Vec<u32> {
     let mut out = Vec::new();
     for e in std::fs::read_dir("/proc").unwrap().flatten() {
@@ -68,7 +69,16 @@ fn children(parent: u32) -> Vec<u32> {
             .map_or("", |(_, r)| r)
             .split_whitespace()
             .collect();
-        if rest.get(1).and_then(|p| p.parse::<u32>().ok()) == Some(parent) && rest[0] != "Z" {
+        if rest.get(1).and_then(|p| p.parse::<u32>().ok()) != Some(parent) || rest[0] == "Z" {
+            continue;
+        }
+        let cmdline = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let args: Vec<&[u8]> = cmdline.split(|&b| b == 0).collect();
+        if args
+            .first()
+            .is_some_and(|a| a.ends_with(b"qemu-system-arm"))
+            && args.contains(&&b"-kernel"[..])
+        {
             out.push(pid);
         }
     }

@@ -303,12 +303,18 @@ fn max_cells_comes_first_and_cell_counts_never_overflow() {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    // 100^3 = a million cells, refused at once (not after building them).
+    // 100^3 = a million cells, refused at once, before any cell is built:
+    // cell 0 has an invalid horizon (0 steps), which building it would
+    // report instead.
+    let horizons: String = (0..100)
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
     let big = r.join("big.toml");
     std::fs::write(
         &big,
         format!(
-            "[grid]\n\"inference.dnf.lambda\" = [{l}]\n\"controller.rotation_length\" = [{l}]\n\"controller.user_limit\" = [{l}]\n",
+            "[grid]\n\"controller.selection.horizon_steps\" = [{horizons}]\n\"controller.rotation_length\" = [{l}]\n\"controller.user_limit\" = [{l}]\n",
             l = levels(100)
         ),
     )
