@@ -360,7 +360,8 @@ impl OutputDir {
         // Entries of `--out` the new results keep.
         let keep = |n: &str| !own.contains(n) && !replaced.contains(n);
         let (stage, dir) = (self.stage.clone(), self.dir.clone());
-        let result = (|| {
+        let mut swapped = false;
+        let mut result = (|| {
             write_synced(&stage.join(MANIFEST), &new.bytes())?;
             for a in artifacts {
                 write_synced(&stage.join(&a.name), &a.bytes)?;
@@ -375,20 +376,22 @@ impl OutputDir {
                     format!("cannot create output directory {}", self.shown.display())
                 })?;
             }
-            sync_dir(&self.parent)?;
+            swapped = true;
             Ok(())
         })();
+        if swapped {
+            // The new results are in place, complete; only their durability
+            // is in doubt if the parent cannot be flushed (said, exit 2).
+            self.done = true;
+            let _ = fs::remove_dir_all(&self.stage);
+            result = sync_dir(&self.parent);
+        }
         match result {
-            Ok(()) => {
-                self.done = true;
-                // Past the exchange: the stage holds the replaced results.
-                let _ = fs::remove_dir_all(&self.stage);
-                Ok(artifacts.iter().map(|a| self.shown.join(&a.name)).collect())
-            }
+            Ok(()) => Ok(artifacts.iter().map(|a| self.shown.join(&a.name)).collect()),
             Err(e) => {
                 // Before the exchange: put the kept entries back (Drop
                 // removes the stage).
-                if exists && self.stage.is_dir() {
+                if !swapped && exists && self.stage.is_dir() {
                     let _ = move_entries(&self.stage, &self.dir, |n| !own.contains(n));
                 }
                 Err(e)
