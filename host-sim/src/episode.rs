@@ -7,8 +7,8 @@
 use crate::user::SimulatedUser;
 use anyhow::{Context, Result, anyhow};
 use intent_core::{
-    Command, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real, Space,
-    TickOutput,
+    Command, ControlMode, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real,
+    Space, TickOutput,
 };
 use serde::{Deserialize, Serialize};
 
@@ -334,6 +334,186 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
     drive(&mut InProcess::default(), ep, user, record, observe)
 }
 
+/// [`drive`]'s loop one control period at a time, for a caller that owns
+/// the loop (a reinforcement-learning environment stepping on an agent's
+/// commands): `drive` itself runs on it, so both measure alike.
+#[derive(Debug)]
+pub struct Stepper<R: Real, K: Kinematics<R> + Clone> {
+    ep: Episode<R, K>,
+    goal: Pose<R>,
+    x: K::State,
+    mode_index: usize,
+    d: Command<f64>,
+    start_distance: f64,
+    record: bool,
+    out: Outcome,
+}
+
+impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
+    /// Starts `ep`'s controller behind `link` and puts the robot at the
+    /// start. With `record`, the path is kept.
+    pub fn start(
+        link: &mut dyn ControlLink<R, K>,
+        ep: Episode<R, K>,
+        record: bool,
+    ) -> Result<Self> {
+        link.start(&ep)?;
+        let goal = *ep
+            .goals
+            .poses()
+            .get(ep.intended)
+            .ok_or_else(|| anyhow!("intended goal {} out of range", ep.intended))?;
+        let x = ep.start;
+        let mut s = Self {
+            goal,
+            x,
+            mode_index: ep.initial_mode,
+            d: Command::zeros(),
+            start_distance: 0.0,
+            record,
+            out: Outcome {
+                steps: 0,
+                max_steps: ep.max_steps,
+                dt: ep.config.dt.to_f64(),
+                reached: false,
+                onset_step: None,
+                assisted_steps: 0,
+                correct_steps: 0,
+                mode_switches: 0,
+                stalled: false,
+                path: Vec::new(),
+            },
+            ep,
+        };
+        // The difference to the goal after a step is the next step's input.
+        s.d = widen(&s.to_goal_in(&x)?);
+        let nt = s.ep.kinematics.space().n_translational();
+        s.start_distance = (0..nt).map(|k| s.d[k] * s.d[k]).sum::<f64>().sqrt();
+        if record {
+            let p = s.position(&x);
+            s.out.path.push(p);
+        }
+        Ok(s)
+    }
+
+    fn to_goal_in(&self, x: &K::State) -> Result<Command<R>> {
+        self.ep
+            .kinematics
+            .pose(x)
+            .delta_to(&self.goal)
+            .map_err(|e| anyhow!("{e}"))
+    }
+
+    fn position(&self, x: &K::State) -> [f64; 3] {
+        let p: Pose<R> = self.ep.kinematics.pose(x);
+        let v = p.position3();
+        [v[0].to_f64(), v[1].to_f64(), v[2].to_f64()]
+    }
+
+    /// The episode.
+    pub fn episode(&self) -> &Episode<R, K> {
+        &self.ep
+    }
+
+    /// The robot's state now.
+    pub fn state(&self) -> &K::State {
+        &self.x
+    }
+
+    /// The mode the user is in now.
+    pub fn mode(&self) -> ControlMode {
+        self.ep
+            .modes
+            .get(self.mode_index)
+            .unwrap_or(self.ep.modes.modes()[0])
+    }
+
+    /// The mode's index in the mode set.
+    pub fn mode_index(&self) -> usize {
+        self.mode_index
+    }
+
+    /// The task-space difference from the robot to the intended goal (in
+    /// `R`, widened): what the user sees.
+    pub fn to_goal(&self) -> &Command<f64> {
+        &self.d
+    }
+
+    /// What has been measured so far.
+    pub fn outcome(&self) -> &Outcome {
+        &self.out
+    }
+
+    /// Whether the episode is over: the goal reached or the step limit run.
+    pub fn done(&self) -> bool {
+        self.out.reached || self.out.steps >= self.ep.max_steps
+    }
+
+    /// One control period on the user's command `u`: the controller's tick,
+    /// the metrics, the world's step and the stop rule. `observe` sees the
+    /// tick with the state it was computed on. Refused once [`done`](Self::done).
+    pub fn step(
+        &mut self,
+        link: &mut dyn ControlLink<R, K>,
+        u: &Command<R>,
+        observe: impl FnOnce(TickRecord<'_, R, K>),
+    ) -> Result<TickOutput<R>> {
+        if self.done() {
+            return Err(anyhow!("the episode is over"));
+        }
+        let t = self.out.steps;
+        let tick = link.tick(u, &self.x).with_context(|| format!("tick {t}"))?;
+        self.mode_index = usize::from(tick.mode);
+        observe(TickRecord {
+            user: u,
+            state: &self.x,
+            output: &tick,
+        });
+        let out = &mut self.out;
+        out.steps += 1;
+        if usize::from(tick.goal) == self.ep.intended && tick.alpha > R::zero() {
+            out.assisted_steps += 1;
+            out.onset_step.get_or_insert(t);
+        }
+        if unique_argmax(tick.distribution.probabilities()) == Some(self.ep.intended) {
+            out.correct_steps += 1;
+        }
+        out.mode_switches += u32::from(tick.mode_changed);
+        self.x = self
+            .ep
+            .kinematics
+            .step(&self.x, &tick.command, self.ep.config.dt);
+        if self.record {
+            let p = self.position(&self.x);
+            self.out.path.push(p);
+        }
+        self.d = widen(&self.to_goal_in(&self.x)?);
+        let space = self.ep.kinematics.space();
+        if self.ep.stop.reached(&self.d, self.start_distance, space) {
+            self.out.reached = true;
+        }
+        Ok(tick)
+    }
+
+    /// Whether the user is stuck: not at the goal, and every dimension of
+    /// the current mode within one user step (`user_step`, what a command
+    /// changes a dimension by in one period) of it, so that nothing the user
+    /// can do in this mode helps.
+    pub fn stalled(&self, user_step: f64) -> bool {
+        let step = user_step * (1.0 + 1e-9);
+        !self.out.reached && self.mode().dims().all(|k| self.d[k].abs() <= step)
+    }
+
+    /// The outcome, with `stalled` judged by [`stalled`](Self::stalled).
+    pub fn finish(self, user_step: f64) -> Outcome {
+        let stalled = self.stalled(user_step);
+        Outcome {
+            stalled,
+            ..self.out
+        }
+    }
+}
+
 /// Runs one episode with the controller behind `link`. The user sees the
 /// task-space difference to the intended goal (computed in `R`, widened to
 /// f64), the stop rule likewise; `observe` is called after every tick. With
@@ -345,82 +525,13 @@ pub fn drive<R: Real, K: Kinematics<R> + Clone>(
     record: bool,
     mut observe: impl FnMut(TickRecord<'_, R, K>),
 ) -> Result<Outcome> {
-    link.start(ep)?;
-    let goal = *ep
-        .goals
-        .poses()
-        .get(ep.intended)
-        .ok_or_else(|| anyhow!("intended goal {} out of range", ep.intended))?;
-    let space = ep.kinematics.space();
-    let to_goal = |x: &K::State| -> Result<Command<R>> {
-        ep.kinematics
-            .pose(x)
-            .delta_to(&goal)
-            .map_err(|e| anyhow!("{e}"))
-    };
-    let position = |x: &K::State| -> [f64; 3] {
-        let p: Pose<R> = ep.kinematics.pose(x);
-        let v = p.position3();
-        [v[0].to_f64(), v[1].to_f64(), v[2].to_f64()]
-    };
-    let mut x = ep.start;
-    let mut mode_index = ep.initial_mode;
-    // The difference to the goal after a step is the next step's input.
-    let mut d = widen(&to_goal(&x)?);
-    let start_distance = (0..space.n_translational())
-        .map(|k| d[k] * d[k])
-        .sum::<f64>()
-        .sqrt();
-    let mut out = Outcome {
-        steps: 0,
-        max_steps: ep.max_steps,
-        dt: ep.config.dt.to_f64(),
-        reached: false,
-        onset_step: None,
-        assisted_steps: 0,
-        correct_steps: 0,
-        mode_switches: 0,
-        stalled: false,
-        path: Vec::new(),
-    };
-    if record {
-        out.path.push(position(&x));
+    let mut s = Stepper::start(link, ep.clone(), record)?;
+    while !s.done() {
+        let u: Command<R> = user.command(s.mode(), s.to_goal()).map(R::lit);
+        s.step(link, &u, &mut observe)?;
     }
-    for t in 0..ep.max_steps {
-        let mode = ep.modes.get(mode_index).unwrap_or(ep.modes.modes()[0]);
-        let u: Command<R> = user.command(mode, &d).map(R::lit);
-        let tick = link.tick(&u, &x).with_context(|| format!("tick {t}"))?;
-        mode_index = usize::from(tick.mode);
-        observe(TickRecord {
-            user: &u,
-            state: &x,
-            output: &tick,
-        });
-        out.steps += 1;
-        if usize::from(tick.goal) == ep.intended && tick.alpha > R::zero() {
-            out.assisted_steps += 1;
-            out.onset_step.get_or_insert(t);
-        }
-        if unique_argmax(tick.distribution.probabilities()) == Some(ep.intended) {
-            out.correct_steps += 1;
-        }
-        out.mode_switches += u32::from(tick.mode_changed);
-        x = ep.kinematics.step(&x, &tick.command, ep.config.dt);
-        if record {
-            out.path.push(position(&x));
-        }
-        d = widen(&to_goal(&x)?);
-        if ep.stop.reached(&d, start_distance, space) {
-            out.reached = true;
-            break;
-        }
-    }
-    if !out.reached {
-        let step = user.step(out.dt) * (1.0 + 1e-9);
-        let mode = ep.modes.get(mode_index).unwrap_or(ep.modes.modes()[0]);
-        out.stalled = mode.dims().all(|k| d[k].abs() <= step);
-    }
-    Ok(out)
+    let step = user.step(s.outcome().dt);
+    Ok(s.finish(step))
 }
 
 #[cfg(test)]
