@@ -14,11 +14,13 @@ from intent_disambiguation.env import PaperUser, SharedControlEnv
 @pytest.mark.parametrize("space", ["r2", "se3"])
 def test_env_passes_gymnasium_check_env(space):
     env = SharedControlEnv(space)
-    with warnings.catch_warnings():
-        # The checker recommends a [-1, 1] action box; the user's command
-        # box is the interface's [-0.2, 0.2], kept as the study's units.
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         check_env(env, skip_render_check=True)
+    # The one remark allowed: poses are unbounded (a robot can leave the
+    # workspace), so the pose and goal boxes are infinite.
+    other = [str(w.message) for w in caught if "infinity" not in str(w.message)]
+    assert other == []
 
 
 def rollout(env, seed, trial=None):
