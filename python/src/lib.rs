@@ -207,12 +207,23 @@ fn command_from<R: Real>(v: &[f64], n_dims: usize) -> PyResult<Command<R>> {
     Ok(u)
 }
 
-fn modes_from(n_dims: usize, modes: &[Vec<usize>]) -> PyResult<ModeSet> {
+/// An index from Python: a negative one is a `ValueError` (not the
+/// `OverflowError` an unsigned conversion would raise).
+fn index(what: &str, i: i64) -> PyResult<usize> {
+    usize::try_from(i).map_err(|_| value_error(format!("{what} must not be negative (got {i})")))
+}
+
+fn modes_from(n_dims: usize, modes: &[Vec<i64>]) -> PyResult<ModeSet> {
     let modes = modes
         .iter()
-        .map(|m| ControlMode::from_dims(m))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(value_error)?;
+        .map(|m| {
+            let dims = m
+                .iter()
+                .map(|&k| index("a mode's dimension", k))
+                .collect::<PyResult<Vec<usize>>>()?;
+            ControlMode::from_dims(&dims).map_err(value_error)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     ModeSet::new(n_dims, &modes).map_err(value_error)
 }
 
@@ -438,12 +449,12 @@ impl Controller {
         py: Python<'_>,
         space: &str,
         goals: Vec<Vec<f64>>,
-        modes: Vec<Vec<usize>>,
+        modes: Vec<Vec<i64>>,
         scheme: &str,
         inference: &str,
         config: Option<&Bound<'_, PyAny>>,
         start: Option<Vec<f64>>,
-        initial_mode: usize,
+        initial_mode: i64,
         sampling_seed: u64,
         precision: &str,
     ) -> PyResult<Self> {
@@ -463,7 +474,7 @@ impl Controller {
             config: cc,
             goals: goals_from(space, &goals)?,
             modes: modes_from(space.n_dims(), &modes)?,
-            initial_mode: u8::try_from(initial_mode)
+            initial_mode: u8::try_from(index("initial_mode", initial_mode)?)
                 .map_err(|_| value_error("initial_mode is out of range"))?,
             start: TraceState::Pose(start),
             ticks: 0,
@@ -486,8 +497,8 @@ impl Controller {
     }
 
     /// Sets the current mode by hand (the user pressed the mode button).
-    fn set_mode(&mut self, mode: usize) -> PyResult<()> {
-        self.inner.set_mode(mode)
+    fn set_mode(&mut self, mode: i64) -> PyResult<()> {
+        self.inner.set_mode(index("mode", mode)?)
     }
 
     /// The current mode's index.
@@ -582,11 +593,11 @@ impl MicoController {
     fn new(
         py: Python<'_>,
         goals: Vec<Vec<f64>>,
-        modes: Option<Vec<Vec<usize>>>,
+        modes: Option<Vec<Vec<i64>>>,
         scheme: &str,
         config: Option<&Bound<'_, PyAny>>,
         start: Option<Vec<f64>>,
-        initial_mode: usize,
+        initial_mode: i64,
         sampling_seed: u64,
         precision: &str,
     ) -> PyResult<Self> {
@@ -607,7 +618,7 @@ impl MicoController {
             config: cc,
             goals: goals_from(Space::Se3, &goals)?,
             modes,
-            initial_mode: u8::try_from(initial_mode)
+            initial_mode: u8::try_from(index("initial_mode", initial_mode)?)
                 .map_err(|_| value_error("initial_mode is out of range"))?,
             start: TraceState::Joints(core::array::from_fn(|i| start[i])),
             ticks: 0,
@@ -629,8 +640,8 @@ impl MicoController {
     }
 
     /// Sets the current mode by hand.
-    fn set_mode(&mut self, mode: usize) -> PyResult<()> {
-        self.inner.set_mode(mode)
+    fn set_mode(&mut self, mode: i64) -> PyResult<()> {
+        self.inner.set_mode(index("mode", mode)?)
     }
 
     /// The current mode's index.

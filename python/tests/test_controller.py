@@ -109,6 +109,13 @@ def test_bad_inputs_of_the_binding_raise_value_error():
         two_goals(config={"controller": {"dt": -0.1}})
     with pytest.raises(ValueError, match="config"):
         two_goals(config={"controller": object()})
+    # Negative indices are ValueError too (not OverflowError).
+    with pytest.raises(ValueError, match="must not be negative"):
+        idis.Controller("r2", [[1, 1]], [[0], [-1]])
+    with pytest.raises(ValueError, match="must not be negative"):
+        two_goals(initial_mode=-1)
+    with pytest.raises(ValueError, match="must not be negative"):
+        c.set_mode(-1)
 
 
 def test_a_refused_tick_changes_nothing_and_reset_starts_over():
