@@ -151,8 +151,9 @@ mod tests {
     #[test]
     fn names_are_unique_and_parse_back() {
         let all = Case::all();
-        // 4 spaces x 6 schemes, 4 spaces x 5 conditions, 2 tasks x 6.
-        assert_eq!(all.len(), 24 + 20 + 12);
+        // 4 spaces x 6 schemes; 4 spaces x 7 conditions (the 5 schemes,
+        // GRD-S, ADA-S); 2 tasks x 8 (the same and the user alone).
+        assert_eq!(all.len(), 24 + 28 + 16);
         for c in &all {
             assert_eq!(Case::parse(&c.name()).unwrap(), *c);
         }
