@@ -25,8 +25,9 @@ def test_pandas_example_prints_paired_tests():
         capture_output=True, text=True, check=True,
     )
     lines = r.stdout.splitlines()
-    assert lines[0].startswith("60 runs: 1 spaces x 12 trials x 5 conditions")
-    # 4 schemes x (3 metrics + success) rows after the header.
+    # GRD, ENT, KL, HEU, ADA and the stall-aware GRD-S and ADA-S.
+    assert lines[0].startswith("84 runs: 1 spaces x 12 trials x 7 conditions")
+    # 6 schemes against GRD x (3 metrics + success) rows after the header.
     body = [l for l in lines[2:] if l.strip().startswith("r2")]
-    assert len(body) == 16
+    assert len(body) == 24
     assert any("success" in l for l in body) and any("accuracy" in l for l in body)

@@ -27,13 +27,14 @@ def test_point_study_rows_equal_host_sim_study(host_sim, tmp_path):
     r = idis.run_study(trials=6, seed=11, spaces=["r2", "se3"], threads=2)
     assert r.csv == expected
     assert r.records == idis.parse_trials_csv(expected)
-    # 2 spaces x 6 trials x 5 conditions (GRD, ENT, KL, HEU, ADA).
-    assert len(r.records) == 60
+    # 2 spaces x 6 trials x 7 conditions (GRD, ENT, KL, HEU, ADA, GRD-S,
+    # ADA-S).
+    assert len(r.records) == 84
     assert {row["space"] for row in r.records} == {"r2", "se3"}
     row = r.records[0]
     assert isinstance(row["trial"], int) and isinstance(row["reached"], bool)
     assert isinstance(row["accuracy"], float)
-    assert isinstance(r.frame, pd.DataFrame) and len(r.frame) == 60
+    assert isinstance(r.frame, pd.DataFrame) and len(r.frame) == 84
     assert r.summary["seed"] == 11
     assert r.summary["conditions"] == ["GRD", "ENT", "KL", "HEU", "ADA"]
 
