@@ -53,37 +53,42 @@ fn study(out: &Path, extra: &[&str]) -> Output {
 }
 
 #[test]
-fn a_second_writer_fails_with_one_line_and_the_first_completes() {
+fn a_second_writer_fails_with_one_line_and_touches_nothing() {
     let r = root("two");
     let out = r.join("out");
-    // 1500 trials x 2 spaces x 5 conditions on one thread: seconds.
-    let mut first = bin()
-        .args(["--quiet", "study", "--trials", "1500", "--spaces", "r2,se3"])
-        .args(["--threads", "1", "--seed", "3", "--out"])
-        .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    // The first run holds the lock from its start.
-    let lock = r.join(".out.host-sim-lock");
-    let t0 = Instant::now();
-    while !lock.exists() {
-        assert!(t0.elapsed() < Duration::from_secs(20), "no lock was taken");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    assert!(study(&out, &[]).status.success());
+    let before = std::fs::read(out.join("trials.csv")).unwrap();
+    // This test holds the directory's lock, as a run in progress does
+    // (flock on the file beside it; scripts/fault-injection races two real
+    // processes 40 times).
+    let lock = std::fs::File::create(r.join(".out.host-sim-lock")).unwrap();
+    fs4::FileExt::try_lock(&lock).unwrap();
+    // A run's stage while it runs: this process is its live owner.
+    let stage = r.join(format!(
+        ".out.host-sim-stage.{}.0123456789abcdef",
+        std::process::id()
+    ));
+    std::fs::create_dir(&stage).unwrap();
     // Another study, and an arm study (which may share the directory), are
-    // refused while it runs; neither touches its stage.
-    refused(&study(&out, &[]), "in use by another host-sim run");
+    // refused; neither touches the results or the live run's stage.
+    refused(
+        &study(&out, &["--seed", "5"]),
+        "in use by another host-sim run",
+    );
     let arm = bin()
         .args(["--quiet", "arm", "--trials", "2", "--out"])
         .arg(&out)
         .output()
         .unwrap();
     refused(&arm, "in use by another host-sim run");
-    assert!(first.wait().unwrap().success());
-    // The first run's complete results: header + 1500 x 2 x 5 rows.
-    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 1500 * 2 * 5);
+    assert_eq!(std::fs::read(out.join("trials.csv")).unwrap(), before);
+    assert!(stage.is_dir());
+    // Once the holder is done, the next run goes ahead.
+    drop(lock);
+    std::fs::remove_file(r.join(".out.host-sim-lock")).unwrap();
+    std::fs::remove_dir(&stage).unwrap();
+    assert!(study(&out, &["--seed", "5"]).status.success());
+    assert_ne!(std::fs::read(out.join("trials.csv")).unwrap(), before);
     // No stage and no lock file left beside it.
     assert_eq!(entries(&r), vec!["out"]);
     let _ = std::fs::remove_dir_all(r);
