@@ -34,5 +34,6 @@ pub mod report;
 pub mod shard;
 pub mod stats;
 pub mod sweep;
+pub mod sweep_report;
 pub mod table;
 pub mod user;
