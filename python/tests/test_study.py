@@ -36,7 +36,7 @@ def test_point_study_rows_equal_host_sim_study(host_sim, tmp_path):
     assert isinstance(row["accuracy"], float)
     assert isinstance(r.frame, pd.DataFrame) and len(r.frame) == 84
     assert r.summary["seed"] == 11
-    assert r.summary["conditions"] == ["GRD", "ENT", "KL", "HEU", "ADA"]
+    assert r.summary["conditions"] == ["GRD", "ENT", "KL", "HEU", "ADA", "GRD-S", "ADA-S"]
 
 
 def test_thread_count_changes_no_row():
