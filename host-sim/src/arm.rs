@@ -430,7 +430,7 @@ impl Study for ArmStudy {
     fn protocol(&self) -> String {
         let c = &self.config;
         format!(
-            "Seed {}, {} trials per task; every condition on every trial; dt = {} s, up to {} s, mode switch assistance every {} s; user `{:?}` idle with the trial's sparsity in [{}, {}]; stop rule `{:?}`.",
+            "Seed {}, {} trials per task; every condition on every trial; dt = {} s, up to {} s, mode switch assistance every {} s; user: {}, idle with the trial's sparsity in [{}, {}]; stop rule: {}.",
             c.seed,
             c.trials,
             c.dt,

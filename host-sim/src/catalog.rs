@@ -1,5 +1,6 @@
 //! The one table of names: what each condition, group and metric is called
-//! in files, reports and figures, and the colour a condition is drawn in.
+//! in files, reports and figures, and the colour, marker and dash pattern a
+//! condition is drawn with.
 //! Everything else carries the enums; adding a selection scheme to the core
 //! means one more arm in [`Condition::info`].
 
@@ -22,8 +23,32 @@ pub enum Condition {
 pub struct ConditionInfo {
     /// Name in files and reports (the paper's abbreviation for a scheme).
     pub name: &'static str,
-    /// Colour in figures (RGB).
+    /// Colour in figures (RGB, from Okabe and Ito's palette).
     pub colour: (u8, u8, u8),
+    /// Marker shape in figures.
+    pub marker: Marker,
+    /// Dash pattern of its lines in figures (dash and gap, in points);
+    /// `None`: solid.
+    pub dash: Option<(u8, u8)>,
+}
+
+/// A marker shape in figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// A filled circle.
+    Circle,
+    /// A filled triangle, point up.
+    Triangle,
+    /// A filled triangle, point down.
+    TriangleDown,
+    /// A filled square.
+    Square,
+    /// A filled diamond.
+    Diamond,
+    /// A filled plus sign.
+    Plus,
+    /// A filled diagonal cross.
+    Cross,
 }
 
 impl Condition {
@@ -33,21 +58,30 @@ impl Condition {
     /// Name and colour. The match is exhaustive, so a scheme added to the
     /// core does not compile here until it has its entry.
     pub const fn info(self) -> ConditionInfo {
-        let (name, colour) = match self {
-            Condition::Scheme(s) => (
-                s.abbreviation(),
-                match s {
-                    SelectionScheme::Greedy => (0, 0, 0),
-                    SelectionScheme::Entropy => (200, 30, 30),
-                    SelectionScheme::EntropyArgmax => (230, 140, 20),
-                    SelectionScheme::Kl => (30, 60, 200),
-                    SelectionScheme::Heuristic => (20, 140, 40),
-                    SelectionScheme::Adaptive => (140, 50, 170),
-                },
-            ),
-            Condition::Unassisted => ("USER", (130, 130, 130)),
+        // Okabe and Ito's colour-blind-safe palette, each with its own marker
+        // and dash pattern, so no scheme is told apart by colour alone.
+        let (name, colour, marker, dash) = match self {
+            Condition::Scheme(s) => {
+                let (colour, marker, dash) = match s {
+                    SelectionScheme::Greedy => ((0, 0, 0), Marker::Circle, None),
+                    SelectionScheme::Entropy => ((213, 94, 0), Marker::Triangle, Some((6, 3))),
+                    SelectionScheme::EntropyArgmax => {
+                        ((230, 159, 0), Marker::TriangleDown, Some((2, 2)))
+                    }
+                    SelectionScheme::Kl => ((0, 114, 178), Marker::Square, Some((10, 3))),
+                    SelectionScheme::Heuristic => ((0, 158, 115), Marker::Diamond, Some((3, 3))),
+                    SelectionScheme::Adaptive => ((204, 121, 167), Marker::Plus, Some((8, 2))),
+                };
+                (s.abbreviation(), colour, marker, dash)
+            }
+            Condition::Unassisted => ("USER", (86, 180, 233), Marker::Cross, Some((1, 2))),
         };
-        ConditionInfo { name, colour }
+        ConditionInfo {
+            name,
+            colour,
+            marker,
+            dash,
+        }
     }
 
     /// Name in files and reports.

@@ -50,6 +50,35 @@ pub enum StopRule {
     },
 }
 
+impl std::fmt::Display for StopRule {
+    /// The rule in words, for reports.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            StopRule::PerDimension {
+                translation,
+                rotation,
+            } => write!(
+                f,
+                "every translational dimension within {translation} m and every rotational one within {rotation} rad of the goal"
+            ),
+            StopRule::Absolute { distance } => {
+                write!(f, "task-space distance to the goal at most {distance}")
+            }
+            StopRule::Norms {
+                translation,
+                rotation,
+            } => write!(
+                f,
+                "translational distance at most {translation} m and rotational error at most {rotation} rad"
+            ),
+            StopRule::Relative { fraction, angle } => write!(
+                f,
+                "translational distance below {fraction} of the starting one and every rotational error below {angle} rad"
+            ),
+        }
+    }
+}
+
 impl StopRule {
     /// Whether `delta` (robot to goal) satisfies the rule in `space`, with
     /// `start_distance` the translational distance at the start.

@@ -11,7 +11,7 @@
 //! [`analysis`] and [`report`] turn the records into statistics, files and
 //! figures ([`plot`]); [`golden`] records the same loop for the firmware,
 //! and [`hil`] runs it with the controller on an emulated board.
-//! Names and colours come from [`catalog`].
+//! Names, colours, markers and dash patterns come from [`catalog`].
 
 pub mod analysis;
 pub mod arm;
@@ -29,4 +29,5 @@ pub mod point;
 pub mod report;
 pub mod stats;
 pub mod sweep;
+pub mod ticks;
 pub mod user;

@@ -251,8 +251,9 @@ impl Study for PointStudy {
             )
         });
         let text = format!(
-            "Preset `{:?}`, seed {}, {} trials per space; every condition on every trial; {} steps of {} s at most, mode selection every {} steps; user `{:?}`; stop rule `{:?}`.",
-            c.preset,
+            "Preset `{}`, seed {}, {} trials per space; every condition on every trial; {} steps of {} s at most, mode selection every {} steps; user: {}; stop rule: {}.",
+            clap::ValueEnum::to_possible_value(&c.preset)
+                .map_or_else(String::new, |v| v.get_name().to_string()),
             c.seed,
             c.trials,
             c.world.steps,

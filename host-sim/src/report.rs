@@ -171,6 +171,7 @@ pub fn outputs<S: Study>(
     records: &[Record],
     seconds: f64,
     sensitivity: &[Sensitivity],
+    size: &plot::FigureSize,
 ) -> Result<(Vec<Artifact>, Vec<GroupStats>)> {
     let layout = study.layout();
     let conditions = study.conditions();
@@ -192,7 +193,7 @@ pub fn outputs<S: Study>(
             bytes: report_md(study, &stats, seconds, sensitivity).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::study_figures(layout, &conditions, &sorted, &stats)? {
+    for (name, bytes) in plot::study_figures(layout, &conditions, &sorted, &stats, size)? {
         artifacts.push(Artifact { name, bytes });
     }
     Ok((artifacts, stats))
@@ -642,34 +643,46 @@ pub fn report_md<S: Study>(
     r
 }
 
-/// A few lines for the terminal: per group, success rate and the paper's
-/// metrics' medians per condition.
-pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String {
-    let mut s = format!("{:<32} {:<17}", "group", "metric");
-    for c in conditions {
-        let _ = write!(s, " {:>7}", c.name());
-    }
-    s.push('\n');
-    for g in stats {
-        let _ = write!(s, "{:<32} {:<17}", g.group.title(), "success rate");
-        for (_, x) in &g.success {
-            let _ = write!(s, " {:>7.3}", x.rate);
+/// A console table with `header`: UTF-8 borders, numbers right-aligned
+/// (every column but the first), as wide as its content.
+pub fn table(header: &[&str]) -> comfy_table::Table {
+    let mut t = comfy_table::Table::new();
+    t.load_preset(comfy_table::presets::UTF8_FULL_CONDENSED)
+        .set_content_arrangement(comfy_table::ContentArrangement::Disabled)
+        .set_header(header.iter().copied());
+    for i in 1..header.len() {
+        if let Some(col) = t.column_mut(i) {
+            col.set_cell_alignment(comfy_table::CellAlignment::Right);
         }
-        s.push('\n');
+    }
+    t
+}
+
+/// A few lines for the terminal: per group, success rate and the paper's
+/// metrics' medians per condition, as one table.
+pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String {
+    let mut header = vec!["group", "metric"];
+    header.extend(conditions.iter().map(|c| c.name()));
+    let mut t = table(&header);
+    if let Some(col) = t.column_mut(1) {
+        col.set_cell_alignment(comfy_table::CellAlignment::Left);
+    }
+    for g in stats {
+        let mut row = vec![g.group.title().to_string(), "success rate".to_string()];
+        row.extend(g.success.iter().map(|(_, x)| format!("{:.3}", x.rate)));
+        t.add_row(row);
         for m in Metric::PAPER {
             let Some(ms) = g.metric(m) else { continue };
-            let _ = write!(s, "{:<32} {:<17}", "", format!("{} (median)", m.name()));
-            for c in conditions {
-                let _ = write!(
-                    s,
-                    " {:>7.3}",
-                    ms.summary_of(*c).map_or(f64::NAN, |x| x.median)
-                );
-            }
-            s.push('\n');
+            let mut row = vec![String::new(), format!("{} (median)", m.name())];
+            row.extend(
+                conditions
+                    .iter()
+                    .map(|c| format!("{:.3}", ms.summary_of(*c).map_or(f64::NAN, |x| x.median))),
+            );
+            t.add_row(row);
         }
     }
-    s
+    format!("{t}\n")
 }
 
 #[cfg(test)]

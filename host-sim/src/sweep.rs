@@ -655,7 +655,10 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
             bytes: report_md(grid, &by_cell, &compared).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::figures(&[effects_figure(grid, &by_cell, &compared)])? {
+    for (name, bytes) in plot::figures(
+        &[effects_figure(grid, &by_cell, &compared)],
+        &plot::FigureSize::default(),
+    )? {
         artifacts.push(Artifact { name, bytes });
     }
     if trials_csv {
@@ -965,11 +968,16 @@ fn effects_figure(grid: &Grid, by_cell: &[Vec<&Record>], compared: &[Condition])
     Figure {
         stem: "sweep_effects".into(),
         caption: "Success minus GRD's, per factor level (paired, 95 % interval)".into(),
-        y_label: "success difference vs GRD",
+        x_label: "factor level".into(),
+        y_label: "success rate minus GRD's".into(),
         y_min: Some(-extreme),
         y_max: extreme,
         kind: Kind::Bars,
         groups,
+        note: vec![
+            "Bar: mean paired difference in success rate against GRD, whiskers: its 95 % interval."
+                .into(),
+        ],
     }
 }
 

@@ -44,6 +44,31 @@ pub enum UserModel {
     },
 }
 
+impl std::fmt::Display for UserModel {
+    /// The model in words, for reports.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            UserModel::Vertex { speed } => write!(
+                f,
+                "the paper's vertex user ({speed} m/s or rad/s on every dimension of the mode)"
+            ),
+            UserModel::Deadband { speed, deadband } => write!(
+                f,
+                "the vertex user ({speed} m/s or rad/s) stopping within {deadband} of the goal on a dimension"
+            ),
+            UserModel::Noisy {
+                speed,
+                kappa,
+                max_zero_probability,
+                max_scale_probability,
+            } => write!(
+                f,
+                "the authors' noisy user (norm at most {speed}, direction noise kappa = {kappa}, per-trial probability of a zero command up to {max_zero_probability} and of a scaled one up to {max_scale_probability})"
+            ),
+        }
+    }
+}
+
 impl UserModel {
     /// The paper's user at `speed`.
     pub const fn paper(speed: f64) -> Self {

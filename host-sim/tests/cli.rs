@@ -239,10 +239,111 @@ fn trial_command_draws_fig2() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["fig2_trial.svg", "fig2_trial.png", "trial.json"] {
+    for f in [
+        "fig2_trial.svg",
+        "fig2_trial.pdf",
+        "fig2_trial.png",
+        "trial.json",
+        "ticks.csv",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
+    // The console table is one table: every line the same width.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let table: Vec<usize> = stdout
+        .lines()
+        .filter(|l| l.starts_with(['│', '┌', '└', '╞', '├']))
+        .map(|l| l.chars().count())
+        .collect();
+    assert!(table.len() >= 7, "{stdout}");
+    assert!(table.iter().all(|&w| w == table[0]), "{stdout}");
     let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn study_logs_the_ticks_of_chosen_trials() {
+    let out = tmp("logticks");
+    let o = bin()
+        .args([
+            "--quiet",
+            "study",
+            "--spaces",
+            "r2,se2",
+            "--trials",
+            "3",
+            "--log-ticks",
+            "r2:2,se2:0",
+            "--figure-width",
+            "90",
+            "--figure-height",
+            "70",
+            "--dpi",
+            "100",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "ticks_r2_2.csv",
+        "trial_r2_2.json",
+        "ticks_se2_0.csv",
+        "trial_se2_0.json",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let head = std::fs::read_to_string(out.join("ticks_se2_0.csv")).unwrap();
+    assert!(
+        head.starts_with("scheme,tick,time_s,x,y,heading,u_h_0,"),
+        "{}",
+        &head[..60]
+    );
+    // 90 mm x 70 mm at 100 dpi: 354 x 276 pixels (IHDR width, height).
+    let png = std::fs::read(out.join("fig3_onset.png")).unwrap();
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    assert_eq!((be(&png[16..20]), be(&png[20..24])), (354, 276));
+    assert!(
+        std::fs::read(out.join("fig3_onset.pdf"))
+            .unwrap()
+            .starts_with(b"%PDF-")
+    );
+    // A trial the study does not run is refused before it runs.
+    let o = bin()
+        .args([
+            "study",
+            "--spaces",
+            "r2",
+            "--trials",
+            "3",
+            "--log-ticks",
+            "r2:3",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("trials 0 to 2"));
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
+fn help_shows_the_defaults_and_a_missing_flag_is_named() {
+    let o = bin().args(["study", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "5000",
+        "2018",
+        "r2,r3,se2,se3",
+        "[default: 160]",
+        "[default: 300]",
+    ] {
+        assert!(help.contains(needle), "{needle} in\n{help}");
+    }
+    let o = bin().args(["fk"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--deg"));
 }
 
 #[test]
@@ -251,16 +352,25 @@ fn fk_prints_one_json_object() {
     // tool z axis is the base z axis and the height is the sum of the
     // links along it (checked against the core's own FK in the core tests).
     let o = bin()
-        .args(["fk", "--deg", "0,180,180,0,0,0"])
+        .args(["fk", "--format", "json", "--deg", "0,180,180,0,0,0"])
         .output()
         .unwrap();
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let p = v["position"].as_array().unwrap();
+    let p = v["position_m"].as_array().unwrap();
     assert_eq!(p.len(), 3);
     let z = p[2].as_f64().unwrap();
     assert!(z > 0.9 && z < 1.0, "{z}");
-    assert!((v["rotation"][2][2].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    assert!((v["rotation_matrix"][2][2].as_f64().unwrap() - 1.0).abs() < 1e-12);
+    // The text form names its units, frames and the quaternion.
+    let o = bin()
+        .args(["fk", "--deg", "0,180,180,0,0,0"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in ["(m)", "base frame", "tip", "quaternion (w, x, y, z)"] {
+        assert!(text.contains(needle), "{needle} in {text}");
+    }
     // Negative angles parse (the list starts with a minus sign).
     let o = bin()
         .args(["fk", "--deg", "-30,40,-50,60,-70,80"])

@@ -10,6 +10,9 @@ pub struct Args {
     /// Trials, seed, threads, config file.
     #[command(flatten)]
     pub run: super::RunArgs,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
     /// Output directory.
     #[arg(long, default_value = "results/arm")]
     pub out: PathBuf,
@@ -25,5 +28,5 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     c.seed = a.run.seed.unwrap_or(c.seed);
     c.precision = a.run.precision.unwrap_or(c.precision);
     c.validate()?;
-    super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, quiet)
+    super::run_and_write(&ArmStudy::mico(c), a.run.threads, &a.out, quiet, &a.figures)
 }

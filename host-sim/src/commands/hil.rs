@@ -71,6 +71,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         preset: a.preset,
         out: a.out.clone(),
         selection_budget: Some(a.selection_budget),
+        ..study::Args::default()
     })?;
     config.precision = Precision::F32;
     let threads = match a.run.threads {

@@ -60,13 +60,52 @@ use std::path::Path;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// The size of every figure a command draws (SVG, PDF and PNG alike).
+#[derive(clap::Args, Debug, Clone, Copy, PartialEq)]
+pub struct FigureArgs {
+    /// Figure width (mm).
+    #[arg(long = "figure-width", default_value_t = 160.0)]
+    pub figure_width: f64,
+    /// Figure height (mm).
+    #[arg(long = "figure-height", default_value_t = 100.0)]
+    pub figure_height: f64,
+    /// Resolution of the PNG figures (dots per inch).
+    #[arg(long, default_value_t = 300.0)]
+    pub dpi: f64,
+}
+
+impl Default for FigureArgs {
+    fn default() -> Self {
+        let s = crate::plot::FigureSize::default();
+        Self {
+            figure_width: s.width_mm,
+            figure_height: s.height_mm,
+            dpi: s.dpi,
+        }
+    }
+}
+
+impl FigureArgs {
+    /// The size, checked.
+    pub fn size(&self) -> Result<crate::plot::FigureSize> {
+        let s = crate::plot::FigureSize {
+            width_mm: self.figure_width,
+            height_mm: self.figure_height,
+            dpi: self.dpi,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
+
 /// The flags every study command takes.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct RunArgs {
-    /// Trials per group (space or task).
+    /// Trials per group (space or task) [default: the preset's, or the
+    /// config file's: 5000 for `study`, 1000 for `arm`].
     #[arg(long)]
     pub trials: Option<u32>,
-    /// Study seed.
+    /// Study seed [default: the preset's, or the config file's: 2018].
     #[arg(long)]
     pub seed: Option<u64>,
     /// Worker threads (default: all cores). Results do not depend on it.
@@ -99,8 +138,9 @@ pub fn run_and_write<S: Study>(
     threads: Option<usize>,
     out: &Path,
     quiet: bool,
+    figures: &FigureArgs,
 ) -> Result<()> {
-    run_and_write_with(study, threads, out, quiet, || Ok(Vec::new()))
+    run_and_write_sized(study, threads, out, quiet, figures, || Ok(Vec::new()))
 }
 
 /// [`run_and_write`], with more files (made after the run) written in the
@@ -112,6 +152,19 @@ pub fn run_and_write_with<S: Study>(
     quiet: bool,
     extra: impl FnOnce() -> Result<Vec<crate::output::Artifact>>,
 ) -> Result<()> {
+    run_and_write_sized(study, threads, out, quiet, &FigureArgs::default(), extra)
+}
+
+/// [`run_and_write_with`], with figures of the given size.
+pub fn run_and_write_sized<S: Study>(
+    study: &S,
+    threads: Option<usize>,
+    out: &Path,
+    quiet: bool,
+    figures: &FigureArgs,
+    extra: impl FnOnce() -> Result<Vec<crate::output::Artifact>>,
+) -> Result<()> {
+    let size = figures.size()?;
     let pool = pool(threads)?;
     check_writable(out)?;
     let t0 = Instant::now();
@@ -127,7 +180,7 @@ pub fn run_and_write_with<S: Study>(
             stats: analyse(&recs, &variant.groups(), &variant.conditions()),
         });
     }
-    let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity)?;
+    let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity, &size)?;
     artifacts.extend(extra()?);
     let written = write_all(out, &artifacts)?;
     let conditions = study.conditions();
@@ -139,6 +192,14 @@ pub fn run_and_write_with<S: Study>(
         records.len() as f64 / seconds.max(1e-9),
         written.len(),
         out.display()
+    );
+    let layout = study.layout();
+    say!(
+        "open {} for the verdicts on the paper's claims, {} for every row; figures: {} (also .pdf, .svg)",
+        out.join(layout.report_file).display(),
+        out.join(layout.trials_file).display(),
+        out.join(format!("{}.png", layout.paper_figures[0]))
+            .display()
     );
     Ok(())
 }

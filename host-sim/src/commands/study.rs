@@ -2,13 +2,15 @@
 
 use crate::config::{Preset, SpaceName, StudyConfig};
 use crate::point::PointStudy;
-use anyhow::Result;
+use anyhow::{Result, bail};
+use intent_core::Space;
 use std::path::PathBuf;
 
 /// Flags of `study`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Spaces to run (comma-separated).
+    /// Spaces to run (comma-separated) [default: the preset's, or the
+    /// config file's: r2,r3,se2,se3].
     #[arg(long, value_delimiter = ',', value_enum)]
     pub spaces: Option<Vec<SpaceName>>,
     /// Trials, seed, threads, config file.
@@ -25,6 +27,39 @@ pub struct Args {
     /// whole).
     #[arg(long)]
     pub selection_budget: Option<u32>,
+    /// Also log every tick of these trials (`SPACE:TRIAL`, comma-separated,
+    /// e.g. `r2:0,se3:17`): `ticks_SPACE_TRIAL.csv` and
+    /// `trial_SPACE_TRIAL.json` in the output directory.
+    #[arg(long, value_delimiter = ',', value_name = "SPACE:TRIAL")]
+    pub log_ticks: Vec<TrialRef>,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
+}
+
+/// One trial of a study, `SPACE:TRIAL`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrialRef {
+    /// The space.
+    pub space: Space,
+    /// The trial's index in it.
+    pub trial: u32,
+}
+
+impl std::str::FromStr for TrialRef {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (space, trial) = s
+            .split_once(':')
+            .ok_or_else(|| format!("{s:?} is not SPACE:TRIAL (e.g. r2:0)"))?;
+        let space = <SpaceName as clap::ValueEnum>::from_str(space, true)
+            .map_err(|_| format!("{space:?} is not a space (r2, r3, se2, se3)"))?
+            .space();
+        let trial = trial
+            .parse()
+            .map_err(|_| format!("{trial:?} is not a trial index"))?;
+        Ok(Self { space, trial })
+    }
 }
 
 impl Default for Args {
@@ -35,6 +70,8 @@ impl Default for Args {
             preset: Preset::Paper,
             out: PathBuf::from("results"),
             selection_budget: None,
+            log_ticks: Vec::new(),
+            figures: super::FigureArgs::default(),
         }
     }
 }
@@ -58,5 +95,30 @@ pub fn config(a: &Args) -> Result<StudyConfig> {
 /// Runs it.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let study = PointStudy::new(config(&a)?);
-    super::run_and_write(&study, a.run.threads, &a.out, quiet)
+    for t in &a.log_ticks {
+        if !study.config.spaces.iter().any(|s| s.space() == t.space) {
+            bail!(
+                "--log-ticks {}:{}: the study does not run {}",
+                t.space.name(),
+                t.trial,
+                t.space.name()
+            );
+        }
+        if t.trial >= study.config.trials {
+            bail!(
+                "--log-ticks {}:{}: the study runs trials 0 to {} only",
+                t.space.name(),
+                t.trial,
+                study.config.trials.saturating_sub(1)
+            );
+        }
+    }
+    let logs = a.log_ticks.clone();
+    super::run_and_write_sized(&study, a.run.threads, &a.out, quiet, &a.figures, || {
+        let mut files = Vec::new();
+        for t in &logs {
+            files.extend(crate::ticks::trial_artifacts(&study, t.space, t.trial)?);
+        }
+        Ok(files)
+    })
 }

@@ -1,12 +1,11 @@
 //! `host-sim trial`: one trial under every condition, drawn as the paper's
-//! Fig. 2.
+//! Fig. 2, with every tick logged (`ticks.csv`, `trial.json`).
 
-use crate::catalog::Group;
 use crate::config::{Preset, SpaceName, StudyConfig};
-use crate::engine::Study;
 use crate::output::{Artifact, check_writable, write_all};
 use crate::plot;
 use crate::point::PointStudy;
+use crate::ticks;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -31,6 +30,9 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "results/trial")]
     pub out: PathBuf,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
 }
 
 /// Runs it.
@@ -38,17 +40,13 @@ pub fn run(a: Args) -> Result<()> {
     let mut config = StudyConfig::load(a.preset, a.config.as_deref())?;
     config.seed = a.seed;
     config.validate()?;
+    let size = a.figures.size()?;
     let study = PointStudy::new(config);
     check_writable(&a.out)?;
     let space = a.space.space();
-    let setup = study.draw(Group::Space(space), a.index)?;
-    let runs = study
-        .conditions()
-        .into_iter()
-        .map(|c| Ok((c, study.run(&setup, c, true)?)))
-        .collect::<Result<Vec<_>>>()?;
+    let (setup, logged) = ticks::log_trial(&study, space, a.index)?;
     let caption = format!(
-        "{} trial {} (seed {}): {} goals, {}, {}",
+        "{} trial {} (seed {}): {} goals, modes {}, {} inference",
         space,
         a.index,
         a.seed,
@@ -56,50 +54,57 @@ pub fn run(a: Args) -> Result<()> {
         setup.modes,
         setup.inference.name()
     );
+    let runs: Vec<_> = logged
+        .iter()
+        .map(|l| (l.condition, l.outcome.clone()))
+        .collect();
     let mut artifacts: Vec<Artifact> = plot::trial_plot(
         setup.goals.poses(),
         setup.intended,
         &runs,
         study.config.world.workspace,
         &caption,
+        &size,
     )?
     .into_iter()
     .map(|(name, bytes)| Artifact { name, bytes })
     .collect();
-    let rows: Vec<serde_json::Value> = runs
-        .iter()
-        .map(|(c, o)| {
-            serde_json::json!({
-                "scheme": c.name(), "steps": o.steps, "reached": o.reached,
-                "onset": o.onset(), "total_assistance": o.total_assistance(),
-                "accuracy": o.accuracy(), "onset_s": o.onset_seconds(),
-                "time_to_goal_s": o.time_to_goal(), "mode_switches": o.mode_switches,
-                "path": o.path,
-            })
-        })
-        .collect();
+    artifacts.push(Artifact {
+        name: "ticks.csv".into(),
+        bytes: ticks::ticks_csv(&setup, &logged)?,
+    });
     artifacts.push(Artifact {
         name: "trial.json".into(),
-        bytes: serde_json::to_vec_pretty(&serde_json::json!({
-            "space": space.name(), "seed": a.seed, "trial": a.index,
-            "intended_goal": setup.intended, "mode_set": setup.modes.to_string(),
-            "inference": setup.inference.name(), "outcomes": rows,
-        }))?,
+        bytes: ticks::trial_json(a.seed, &setup, &logged)?,
     });
-    write_all(&a.out, &artifacts)?;
+    let written = write_all(&a.out, &artifacts)?;
     say!("{caption}");
+    let mut table = crate::report::table(&[
+        "scheme",
+        "steps",
+        "reached",
+        "onset",
+        "assistance",
+        "accuracy",
+        "switches",
+    ]);
     for (c, o) in &runs {
-        say!(
-            "  {:<4} steps {:>3} reached {:<5} onset {:.3} assistance {:.3} accuracy {:.3} switches {}",
-            c.name(),
-            o.steps,
-            o.reached,
-            o.onset(),
-            o.total_assistance(),
-            o.accuracy(),
-            o.mode_switches
-        );
+        table.add_row(vec![
+            c.name().to_string(),
+            o.steps.to_string(),
+            o.reached.to_string(),
+            format!("{:.3}", o.onset()),
+            format!("{:.3}", o.total_assistance()),
+            format!("{:.3}", o.accuracy()),
+            o.mode_switches.to_string(),
+        ]);
     }
-    say!("wrote {}", a.out.display());
+    say!("{table}");
+    say!("wrote {} files to {}:", written.len(), a.out.display());
+    say!("  fig2_trial.png / .pdf / .svg  the trajectories (open the PNG in any image viewer)");
+    say!(
+        "  ticks.csv   every tick of every scheme (time, pose, commands, mode, alpha, g*, distribution)"
+    );
+    say!("  trial.json  goals, start, intended goal and each scheme's outcome");
     Ok(())
 }
