@@ -40,8 +40,8 @@ fn main() {
             break;
         }
         let mut u = Command::<f64>::zeros();
-        for k in 0..3 {
-            u[k] = 2.0 * err[k];
+        for (uk, ek) in u.iter_mut().zip(err.iter()) {
+            *uk = 2.0 * ek;
         }
         let qd = arm.joint_rates(&q, &u);
         q = arm.clamp(&(q + qd * dt));

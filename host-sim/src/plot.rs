@@ -302,6 +302,7 @@ pub fn three_formats(stem: &str, svg: &str, size: &FigureSize) -> Result<Vec<(St
         svg2pdf::PageOptions { dpi: 96.0 },
     )
     .map_err(|e| anyhow!("{stem}: PDF: {e}"))?;
+    let pdf = sorted_resources(pdf);
     let (pw, ph) = size.png_pixels();
     let mut pixmap =
         tiny_skia::Pixmap::new(pw, ph).ok_or_else(|| anyhow!("{stem}: PNG of {pw}x{ph}"))?;
@@ -319,6 +320,53 @@ pub fn three_formats(stem: &str, svg: &str, size: &FigureSize) -> Result<Vec<(St
         (format!("{stem}.pdf"), pdf),
         (format!("{stem}.png"), png),
     ])
+}
+
+/// The PDF with the entries of its resource dictionaries in name order.
+/// svg2pdf writes them from a hash map, so their order (not their content)
+/// changes from one conversion to the next; sorting the lines of each
+/// dictionary in place keeps every byte count, so the cross-reference
+/// table stays valid, and makes the file the same on every run. A
+/// dictionary whose entries are not one per line is left as it is.
+pub fn sorted_resources(mut pdf: Vec<u8>) -> Vec<u8> {
+    fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+        hay.windows(needle.len()).position(|w| w == needle)
+    }
+    for key in [
+        &b"/ExtGState <<\n"[..],
+        b"/XObject <<\n",
+        b"/Pattern <<\n",
+        b"/Shading <<\n",
+        b"/ColorSpace <<\n",
+        b"/Font <<\n",
+    ] {
+        let mut from = 0;
+        while let Some(i) = find(&pdf[from..], key) {
+            let start = from + i + key.len();
+            let Some(j) = find(&pdf[start..], b">>") else {
+                break;
+            };
+            let end = start + j;
+            from = end;
+            // Entry lines, then the closing line's indentation.
+            let Some(last_nl) = pdf[start..end].iter().rposition(|&b| b == b'\n') else {
+                continue;
+            };
+            let body = &pdf[start..start + last_nl];
+            let mut lines: Vec<&[u8]> = body.split(|&b| b == b'\n').collect();
+            let one_per_line = lines.iter().all(|l| {
+                let t = l.trim_ascii_start();
+                t.first() == Some(&b'/') && find(t, b"<<").is_none() && t.len() < 200
+            });
+            if !one_per_line {
+                continue;
+            }
+            lines.sort();
+            let sorted = lines.join(&b'\n');
+            pdf[start..start + last_nl].copy_from_slice(&sorted);
+        }
+    }
+    pdf
 }
 
 /// Draws with `draw` on an SVG canvas of `size`, then [`three_formats`].
@@ -868,27 +916,16 @@ fn trial_legend(
     legend(area, &conds)?;
     let x0 = pt(4.0) as i32;
     let mut y = (pt(18.0) + pt(12.0) * conds.len() as f64) as i32;
-    let entries: [(
-        &str,
-        &dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>, (i32, i32)) -> Result<()>,
-    ); 3] = [
-        ("start", &|a, at| {
-            a.draw(&marker(START_MARK, at, 6.0, BLACK, false))
-                .map_err(err)
-        }),
-        ("goal", &|a, at| {
-            a.draw(&marker(Marker::Circle, at, 6.0, BLACK, false))
-                .map_err(err)
-        }),
-        ("intended goal", &|a, at| {
-            a.draw(&marker(Marker::Circle, at, 9.0, BLACK, false))
-                .map_err(err)?;
-            a.draw(&marker(Marker::Circle, at, 4.0, BLACK, true))
-                .map_err(err)
-        }),
-    ];
-    for (label, draw) in entries {
-        draw(area, (x0 + pt(8.0) as i32, y))?;
+    for (i, label) in ["start", "goal", "intended goal"].into_iter().enumerate() {
+        let at = (x0 + pt(8.0) as i32, y);
+        match i {
+            0 => area.draw(&marker(START_MARK, at, 6.0, BLACK, false)),
+            1 => area.draw(&marker(Marker::Circle, at, 6.0, BLACK, false)),
+            _ => area
+                .draw(&marker(Marker::Circle, at, 9.0, BLACK, false))
+                .and_then(|()| area.draw(&marker(Marker::Circle, at, 4.0, BLACK, true))),
+        }
+        .map_err(err)?;
         area.draw(&Text::new(
             label,
             (x0 + pt(20.0) as i32, y),
@@ -1016,6 +1053,21 @@ mod tests {
         let png = &files[2].1;
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
         assert_eq!(png_size(png), (709, 472));
+    }
+
+    #[test]
+    fn every_format_is_the_same_on_every_run() {
+        // svg2pdf's resource dictionaries come from a hash map, whose order
+        // changes between conversions even in one process; the sorted
+        // output must not.
+        let size = FigureSize::default();
+        let a = figures(&[small_figure()], &size).unwrap();
+        for _ in 0..3 {
+            let b = figures(&[small_figure()], &size).unwrap();
+            for (x, y) in a.iter().zip(&b) {
+                assert!(x.1 == y.1, "{} differs", x.0);
+            }
+        }
     }
 
     #[test]

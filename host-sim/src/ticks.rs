@@ -4,7 +4,7 @@
 //! goals, start, intended goal and each scheme's outcome), enough to redraw
 //! Fig. 2 or study any tick without this program.
 //!
-//! The autonomy's command `u_r` is not part of the core's [`TickOutput`]
+//! The autonomy's command `u_r` is not part of the core's [`TickOutput`](intent_core::TickOutput)
 //! (which is on the wire and in the golden traces); it is recomputed here
 //! with the core's public [`Autonomy::command`](intent_core::Autonomy::command)
 //! from the same inputs the controller used (the tick's pose, the goals, g*,
@@ -90,9 +90,9 @@ pub fn autonomy_command<R: Real>(
 }
 
 /// `p` with every number widened exactly to f64.
-fn widen_pose<R: Real>(p: &Pose<R>) -> Result<Pose<f64>> {
+fn widen_pose<R: Real>(p: &Pose<R>) -> Pose<f64> {
     let w = |x: R| x.to_f64();
-    Ok(match p {
+    match p {
         Pose::R2(v) => Pose::R2(v.map(w)),
         Pose::R3(v) => Pose::R3(v.map(w)),
         Pose::Se2 { position, heading } => Pose::Se2 {
@@ -103,7 +103,7 @@ fn widen_pose<R: Real>(p: &Pose<R>) -> Result<Pose<f64>> {
             position: position.map(w),
             rotation: rotation.map(w),
         },
-    })
+    }
 }
 
 fn log_in<R: Real>(
@@ -120,11 +120,10 @@ fn log_in<R: Real>(
             return;
         }
         let out = r.output;
-        let row = (|| -> Result<Tick> {
-            let u_r = autonomy_command(ep, r.state, usize::from(out.goal))?;
-            Ok(Tick {
+        match autonomy_command(ep, r.state, usize::from(out.goal)) {
+            Ok(u_r) => ticks.push(Tick {
                 tick: ticks.len() as u32,
-                pose: widen_pose(r.state)?,
+                pose: widen_pose(r.state),
                 user: r.user.map(|x| x.to_f64()),
                 autonomy: u_r.map(|x| x.to_f64()),
                 blended: out.command.map(|x| x.to_f64()),
@@ -138,10 +137,7 @@ fn log_in<R: Real>(
                     .iter()
                     .map(|p| p.to_f64())
                     .collect(),
-            })
-        })();
-        match row {
-            Ok(t) => ticks.push(t),
+            }),
             Err(e) => failure = Some(e),
         }
         mode = out.mode;
@@ -152,10 +148,7 @@ fn log_in<R: Real>(
     if let Some(e) = failure {
         return Err(e);
     }
-    let end = match last {
-        Some(p) => widen_pose(&p)?,
-        None => widen_pose(&ep.start)?,
-    };
+    let end = widen_pose(&last.unwrap_or(ep.start));
     Ok((outcome, ticks, end))
 }
 
@@ -224,6 +217,12 @@ pub fn pose_values(p: &Pose<f64>) -> Vec<f64> {
     }
 }
 
+/// A tick's time, `tick x dt` rounded to the nanosecond (so tick 3 at
+/// 0.1 s is 0.3, not 0.30000000000000004).
+pub fn time(tick: u32, dt: f64) -> f64 {
+    (f64::from(tick) * dt * 1e9).round() / 1e9
+}
+
 /// The header of `ticks.csv` for a trial in `space` with `n_goals` goals.
 pub fn header(space: Space, n_goals: usize) -> Vec<String> {
     let n = space.n_dims();
@@ -281,13 +280,13 @@ pub fn ticks_csv(setup: &TrialSetup, runs: &[Logged]) -> Result<Vec<u8>> {
                 );
             }
             let _ = write!(s, "{},{}", run.condition.name(), t.tick);
-            num(&mut s, f64::from(t.tick) * dt);
+            num(&mut s, time(t.tick, dt));
             for v in pose_values(&t.pose) {
                 num(&mut s, v);
             }
             for c in [&t.user, &t.autonomy, &t.blended] {
-                for k in 0..n {
-                    num(&mut s, c[k]);
+                for &x in c.iter().take(n) {
+                    num(&mut s, x);
                 }
             }
             let _ = write!(s, ",{},{}", t.mode, t.next_mode);
@@ -301,7 +300,7 @@ pub fn ticks_csv(setup: &TrialSetup, runs: &[Logged]) -> Result<Vec<u8>> {
         }
         let steps = run.ticks.len() as u32;
         let _ = write!(s, "{},{steps}", run.condition.name());
-        num(&mut s, f64::from(steps) * dt);
+        num(&mut s, time(steps, dt));
         for v in pose_values(&run.end) {
             num(&mut s, v);
         }

@@ -146,13 +146,13 @@ mod tests {
             ],
         ];
         let rows = doc["rotation_matrix"].as_array().unwrap();
-        for i in 0..3 {
-            for j in 0..3 {
+        for (i, row) in from_q.iter().enumerate() {
+            for (j, &expected) in row.iter().enumerate() {
                 let r = rows[i][j].as_f64().unwrap();
                 assert!(
-                    (r - from_q[i][j]).abs() < 1e-9,
+                    (r - expected).abs() < 1e-9,
                     "R[{i}][{j}] = {r}, from q {}",
-                    from_q[i][j]
+                    expected
                 );
             }
         }
