@@ -67,11 +67,18 @@ fn run() -> Result<()> {
         // clap's message is several lines (usage, a hint); keep the first.
         Err(e) => {
             let text = e.to_string();
-            let first = text
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("bad arguments");
-            bail!("{} (see --help)", first.trim_start_matches("error: "));
+            let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+            let first = lines.next().unwrap_or("bad arguments");
+            let first = first.trim_start_matches("error: ");
+            if e.kind() == clap::error::ErrorKind::MissingRequiredArgument {
+                // The missing flags are listed on the lines after the first.
+                let names: Vec<&str> = lines
+                    .take_while(|l| l.starts_with("  "))
+                    .map(str::trim)
+                    .collect();
+                bail!("{first} {} (see --help)", names.join(", "));
+            }
+            bail!("{first} (see --help)");
         }
     };
     let quiet = cli.quiet;

@@ -539,6 +539,7 @@ fn a_sweep_run_whole_and_as_three_merged_shards_writes_the_same_files() {
         [
             "cells.csv",
             "sweep.json",
+            "sweep_effects.pdf",
             "sweep_effects.png",
             "sweep_effects.svg",
             "sweep_report.md",
