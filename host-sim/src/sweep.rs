@@ -467,7 +467,10 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
             bytes: report_md(grid, &by_cell, &compared, &conditions).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::figures(&[effects_figure(grid, &by_cell, &compared)])? {
+    for (name, bytes) in plot::figures(
+        &[effects_figure(grid, &by_cell, &compared)],
+        &plot::FigureSize::default(),
+    )? {
         artifacts.push(Artifact { name, bytes });
     }
     if trials_csv {

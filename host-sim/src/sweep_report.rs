@@ -208,10 +208,15 @@ pub(crate) fn effects_figure(
     Figure {
         stem: "sweep_effects".into(),
         caption: "Success minus GRD's, per factor level (paired, 95 % interval)".into(),
-        y_label: "success difference vs GRD",
+        x_label: "factor level".into(),
+        y_label: "success rate minus GRD's".into(),
         y_min: Some(-extreme),
         y_max: extreme,
         kind: Kind::Bars,
         groups,
+        note: vec![
+            "Bar: mean paired difference in success rate against GRD, whiskers: its 95 % interval."
+                .into(),
+        ],
     }
 }

@@ -75,6 +75,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         preset: a.preset,
         out: a.out.clone(),
         selection_budget: Some(a.selection_budget),
+        ..study::Args::default()
     })?;
     config.precision = Precision::F32;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -104,7 +105,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     points.board = Some(Arc::clone(&boards));
     let summary_boards = Arc::clone(&boards);
-    super::run_and_write_with(&points, &pool, dir, &a.out, quiet, move || {
+    let figures = super::FigureArgs::default();
+    super::run_and_write_with(&points, &pool, dir, &a.out, quiet, &figures, move || {
         let reports = summary_boards.reports()?;
         let summary = HilSummary {
             target: a.target,
