@@ -420,7 +420,12 @@ fn num(x: f64) -> String {
 /// Every output of a sweep from its records (in unit order): `cells.csv`,
 /// `sweep.json`, `sweep_report.md`, the factor-effect figure and, when
 /// asked, `trials.csv`.
-pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<Vec<Artifact>> {
+pub fn outputs(
+    grid: &Grid,
+    records: &[CellRecord],
+    trials_csv: bool,
+    size: &plot::FigureSize,
+) -> Result<Vec<Artifact>> {
     let studies = studies(grid)?;
     if studies.is_empty() {
         bail!("the grid has no cells");
@@ -467,10 +472,7 @@ pub fn outputs(grid: &Grid, records: &[CellRecord], trials_csv: bool) -> Result<
             bytes: report_md(grid, &by_cell, &compared, &conditions).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::figures(
-        &[effects_figure(grid, &by_cell, &compared)],
-        &plot::FigureSize::default(),
-    )? {
+    for (name, bytes) in plot::figures(&[effects_figure(grid, &by_cell, &compared)], size)? {
         artifacts.push(Artifact { name, bytes });
     }
     if trials_csv {
@@ -701,8 +703,9 @@ trials = 6
         let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
         let (g2, merged) = read_shards(&paths).unwrap();
         assert_eq!(g2, g);
-        let a = outputs(&g, &whole, true).unwrap();
-        let b = outputs(&g2, &merged, true).unwrap();
+        let size = plot::FigureSize::default();
+        let a = outputs(&g, &whole, true, &size).unwrap();
+        let b = outputs(&g2, &merged, true, &size).unwrap();
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(x.name, y.name);

@@ -43,6 +43,9 @@ pub struct Args {
     /// process that keeps a core busy).
     #[arg(long)]
     pub force_threads: bool,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
 }
 
 /// What `hil.json` records of the run.
@@ -105,7 +108,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     points.board = Some(Arc::clone(&boards));
     let summary_boards = Arc::clone(&boards);
-    let figures = super::FigureArgs::default();
+    let figures = a.figures;
     super::run_and_write_with(&points, &pool, dir, &a.out, quiet, &figures, move || {
         let reports = summary_boards.reports()?;
         let summary = HilSummary {

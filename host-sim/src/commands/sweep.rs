@@ -37,6 +37,9 @@ pub struct Args {
     /// Output directory (a shard directory with `--shard`).
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
 }
 
 /// Flags of `merge`.
@@ -51,6 +54,9 @@ pub struct MergeArgs {
     /// Output directory.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
+    /// Figure size and resolution.
+    #[command(flatten)]
+    pub figures: super::FigureArgs,
 }
 
 /// Conditions a cell runs, at most (the free-space estimate's).
@@ -73,6 +79,7 @@ fn sweep_estimate(cells: usize, runs: u64, trials_csv: bool) -> u64 {
 
 /// Runs `sweep`.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
+    let size = a.figures.size()?;
     let mut base = match &a.run.config {
         Some(p) => Some(parse_table(&read_text(p)?).context("--config")?),
         None => None,
@@ -120,7 +127,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let seconds = t0.elapsed().as_secs_f64();
     let artifacts = match shard {
         Some((k, n)) => shard_artifacts(&grid, k, n, units.clone(), &records)?,
-        None => outputs(&grid, &records, a.trials_csv)?,
+        None => outputs(&grid, &records, a.trials_csv, &size)?,
     };
     let written = dir.commit(&artifacts)?;
     let what = match shard {
@@ -150,8 +157,9 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     let dirs: Vec<&Path> = a.shards.iter().map(PathBuf::as_path).collect();
     let (grid, records) = read_shards(&dirs)?;
     let estimate = sweep_estimate(grid.cells(), records.len() as u64, a.trials_csv);
+    let size = a.figures.size()?;
     let dir = OutputDir::open(&a.out, "merge", estimate)?;
-    let artifacts = outputs(&grid, &records, a.trials_csv)?;
+    let artifacts = outputs(&grid, &records, a.trials_csv, &size)?;
     let written = dir.commit(&artifacts)?;
     let (cells, trials) = coverage(&records);
     say!(
