@@ -12,18 +12,18 @@ fn trace() -> (Vec<u8>, u16, u32) {
 #[test]
 fn host_replay_agrees_bit_for_bit() {
     let (bytes, runs, ticks) = trace();
-    // 4 spaces x 3 inference schemes x 6 selection schemes, and 2 arm tasks
-    // x 6 selection schemes, each whole and sliced (2 x 84 = 168), plus 2
-    // spaces x 3 schemes with sampled users (6): 174 runs of 4 ticks each
-    // (no run reaches its goal in 4 ticks).
-    assert_eq!((runs, ticks), (174, 696));
+    // 4 spaces x 3 inference schemes x 8 conditions (the 6 selection
+    // schemes, GRD-S and ADA-S), and 2 arm tasks x 8, each whole and sliced
+    // (2 x 112 = 224), plus 2 spaces x 3 schemes with sampled users (6): 230
+    // runs of 4 ticks each (no run reaches its goal in 4 ticks).
+    assert_eq!((runs, ticks), (230, 920));
     let mut scratch = [0u8; 2048];
     assert_eq!(
         replay::<f32>(&bytes, &mut scratch),
         Verdict::Pass { runs, ticks }
     );
     let (b64, r64, t64) = host_sim::golden::record::<f64>(Some(3), 11, 20).unwrap();
-    assert_eq!((r64, t64), (174, 522));
+    assert_eq!((r64, t64), (230, 690));
     assert_eq!(
         replay::<f64>(&b64, &mut scratch),
         Verdict::Pass {
