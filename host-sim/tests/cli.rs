@@ -225,7 +225,8 @@ fn default_config_prints_and_reads_back() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 2 * 5);
+    // 2 trials x 7 conditions (GRD, ENT, KL, HEU, ADA, GRD-S, ADA-S).
+    assert_eq!(csv.lines().count(), 1 + 2 * 7);
     let _ = std::fs::remove_dir_all(out);
     let _ = std::fs::remove_file(cfg);
 }
@@ -551,12 +552,13 @@ fn a_sweep_run_whole_and_as_three_merged_shards_writes_the_same_files() {
         let b = std::fs::read(merged.join(n)).unwrap();
         assert!(a == b, "{n} differs between the whole run and the merge");
     }
-    // cells.csv: header + 4 cells x 2 spaces x 5 conditions x 6 metrics.
+    // cells.csv: header + 4 cells x 2 spaces x 7 conditions (the five
+    // schemes, GRD-S, ADA-S) x 6 metrics.
     let cells = std::fs::read_to_string(whole.join("cells.csv")).unwrap();
-    assert_eq!(cells.lines().count(), 1 + 4 * 2 * 5 * 6);
-    // trials.csv: header + 40 trials x 5 conditions.
+    assert_eq!(cells.lines().count(), 1 + 4 * 2 * 7 * 6);
+    // trials.csv: header + 40 trials x 7 conditions.
     let trials = std::fs::read_to_string(whole.join("trials.csv")).unwrap();
-    assert_eq!(trials.lines().count(), 1 + 40 * 5);
+    assert_eq!(trials.lines().count(), 1 + 40 * 7);
     // Shards of another sweep (another seed) do not merge with these.
     let other = tmp("sweep-other");
     let o = bin()
