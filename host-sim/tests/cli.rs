@@ -51,8 +51,9 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
         lines.next().unwrap(),
         "space,trial,scheme,inference,n_goals,mode_set,intended_goal,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
     );
-    // 4 spaces x 12 trials x 5 schemes (GRD, ENT, KL, HEU, ADA).
-    assert_eq!(lines.count(), 4 * 12 * 5);
+    // 4 spaces x 12 trials x 7 conditions (GRD, ENT, KL, HEU, ADA, GRD-S,
+    // ADA-S).
+    assert_eq!(lines.count(), 4 * 12 * 7);
     for f in [
         "summary.json",
         "report.md",
@@ -67,10 +68,11 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
     let acc = &summary["spaces"]["r2"]["accuracy"];
-    // 5 schemes: 10 Tukey-Kramer pairs; 4 signed-rank tests against GRD.
+    // 5 schemes in the omnibus tests: 10 Tukey-Kramer pairs; 4 signed-rank
+    // tests against GRD, and 2 more for GRD-S and ADA-S (their own family).
     assert_eq!(acc["posthoc"].as_array().unwrap().len(), 10);
     let paired = acc["paired"].as_array().unwrap();
-    assert_eq!(paired.len(), 4);
+    assert_eq!(paired.len(), 6);
     for p in paired {
         assert_eq!(p["b"], "GRD");
         let n = p["wins"].as_u64().unwrap()
@@ -81,9 +83,10 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
     }
     assert_eq!(acc["friedman"]["df"], 4);
     assert_eq!(summary["spaces"]["r2"]["success"]["GRD"]["n"], 12);
+    // McNemar against GRD: the four schemes, then GRD-S and ADA-S.
     assert_eq!(
         summary["spaces"]["r2"]["mcnemar"].as_array().unwrap().len(),
-        4
+        6
     );
     assert_eq!(summary["seed"], 7);
     let _ = std::fs::remove_dir_all(a);
@@ -97,8 +100,9 @@ fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
         lines.next().unwrap(),
         "task,trial,scheme,inference,n_goals,sparsity,steps,reached,onset,total_assistance,accuracy,onset_s,time_to_goal_s,mode_switches"
     );
-    // 2 tasks x 12 trials x (5 schemes + the no-assistance control).
-    assert_eq!(lines.count(), 2 * 12 * 6);
+    // 2 tasks x 12 trials x (5 schemes + GRD-S + ADA-S + the no-assistance
+    // control).
+    assert_eq!(lines.count(), 2 * 12 * 8);
     assert!(csv.lines().skip(1).any(|l| l.contains(",USER,")));
     let s: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("arm_summary.json")).unwrap()).unwrap();
@@ -111,7 +115,8 @@ fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
     let paired = s["tasks"]["same_orientation"]["onset"]["paired"]
         .as_array()
         .unwrap();
-    assert_eq!(paired.len(), 4);
+    // ENT, KL, HEU, ADA, and GRD-S, ADA-S in their own family.
+    assert_eq!(paired.len(), 6);
     for f in [
         "arm_report.md",
         "fig6_onset.svg",

@@ -237,12 +237,14 @@ fn a_factor_that_changes_the_conditions_labels_each_cell_by_its_own() {
     let (grid, parts) = shards(&r, CONDITIONS_GRID);
     let whole = r.join("whole");
     ok(sweep(&grid, &whole, &["--trials-csv"]));
-    // Keys sort: no_assistance_control is the slower factor.
+    // Keys sort: no_assistance_control is the slower factor. Every cell
+    // also runs the default stall-aware GRD-S and ADA-S, after the schemes
+    // and before the user alone.
     let expect: [&[&str]; 4] = [
-        &["GRD", "ENT"],
-        &["GRD", "KL", "ADA"],
-        &["GRD", "ENT", "USER"],
-        &["GRD", "KL", "ADA", "USER"],
+        &["GRD", "ENT", "GRD-S", "ADA-S"],
+        &["GRD", "KL", "ADA", "GRD-S", "ADA-S"],
+        &["GRD", "ENT", "GRD-S", "ADA-S", "USER"],
+        &["GRD", "KL", "ADA", "GRD-S", "ADA-S", "USER"],
     ];
     let mut csv = csv::Reader::from_path(whole.join("cells.csv")).unwrap();
     let header = csv.headers().unwrap().clone();
@@ -269,12 +271,15 @@ fn a_factor_that_changes_the_conditions_labels_each_cell_by_its_own() {
         );
     }
     let report = std::fs::read_to_string(whole.join("sweep_report.md")).unwrap();
-    assert!(report.contains("| GRD, KL, ADA, USER |"), "{report}");
-    assert!(report.contains("| GRD, ENT |"), "{report}");
+    assert!(
+        report.contains("| GRD, KL, ADA, GRD-S, ADA-S, USER |"),
+        "{report}"
+    );
+    assert!(report.contains("| GRD, ENT, GRD-S, ADA-S |"), "{report}");
     // Every run of trials.csv carries its own cell's condition: 4 trials x
-    // (2 + 3 + 3 + 4) conditions.
+    // (4 + 5 + 5 + 6) conditions.
     let trials = std::fs::read_to_string(whole.join("trials.csv")).unwrap();
-    assert_eq!(trials.lines().count(), 1 + 4 * (2 + 3 + 3 + 4));
+    assert_eq!(trials.lines().count(), 1 + 4 * (4 + 5 + 5 + 6));
     // The shards, merged, write the same files byte for byte.
     let merged = r.join("merged");
     ok(bin()
