@@ -463,6 +463,10 @@ typedef enum intent_host_kind {
    * Ask for the loop's counters.
    */
   INTENT_HOST_KIND_REPORT = 2,
+  /**
+   * The user pressed the mode button (the next mode, cyclically).
+   */
+  INTENT_HOST_KIND_SWITCH = 3,
 } intent_host_kind;
 
 /**
@@ -485,6 +489,10 @@ typedef enum intent_board_kind {
    * The loop's counters (`report`).
    */
   INTENT_BOARD_KIND_REPORT = 3,
+  /**
+   * The mode button was pressed; the run is now in mode `mode`.
+   */
+  INTENT_BOARD_KIND_SWITCHED = 4,
 } intent_board_kind;
 
 /**
@@ -503,6 +511,11 @@ typedef enum intent_trace_kind {
    * The end of the file (`runs`, `total_ticks`).
    */
   INTENT_TRACE_KIND_END = 2,
+  /**
+   * A mode-button press between two ticks: the recording build's new
+   * mode (`mode`).
+   */
+  INTENT_TRACE_KIND_SWITCH = 3,
 } intent_trace_kind;
 
 /**
@@ -904,6 +917,10 @@ typedef struct intent_board_message {
    * `REPORT`: the counters.
    */
   struct intent_loop_report report;
+  /**
+   * `SWITCHED`: the new mode's index.
+   */
+  uint8_t mode;
 } intent_board_message;
 
 /**
@@ -938,6 +955,10 @@ typedef struct intent_trace_message {
    * `END`: ticks in the file.
    */
   uint32_t total_ticks;
+  /**
+   * `SWITCH`: the mode the recording build switched to.
+   */
+  uint8_t mode;
 } intent_trace_message;
 
 /**
@@ -1297,6 +1318,10 @@ typedef struct intent64_board_message {
    * `REPORT`: the counters.
    */
   struct intent_loop_report report;
+  /**
+   * `SWITCHED`: the new mode's index.
+   */
+  uint8_t mode;
 } intent64_board_message;
 
 /**
@@ -1331,6 +1356,10 @@ typedef struct intent64_trace_message {
    * `END`: ticks in the file.
    */
   uint32_t total_ticks;
+  /**
+   * `SWITCH`: the mode the recording build switched to.
+   */
+  uint8_t mode;
 } intent64_trace_message;
 
 #ifdef __cplusplus

@@ -11,7 +11,7 @@ use crate::status::IntentStatus;
 use crate::types::{IntentLoopReport, IntentOutput, IntentStart, IntentState};
 use intent_core::frame::{decode_frame, encode_frame};
 use intent_core::link::{BoardFrame, HostFrame, LinkError};
-use intent_core::trace::{TraceEnd, TraceFrame, TraceTick};
+use intent_core::trace::{TraceEnd, TraceFrame, TraceSwitch, TraceTick};
 use intent_core::{Command, MAX_DIMS, Real};
 use serde::Serialize;
 
@@ -25,6 +25,8 @@ pub enum IntentHostKind {
     Tick = 1,
     /// Ask for the loop's counters.
     Report = 2,
+    /// The user pressed the mode button (the next mode, cyclically).
+    Switch = 3,
 }
 
 /// Kinds of the board's answers (`IntentBoardMessage::kind`).
@@ -39,6 +41,8 @@ pub enum IntentBoardKind {
     Error = 2,
     /// The loop's counters (`report`).
     Report = 3,
+    /// The mode button was pressed; the run is now in mode `mode`.
+    Switched = 4,
 }
 
 /// Kinds of golden-trace frames (`IntentTraceMessage::kind`).
@@ -51,6 +55,9 @@ pub enum IntentTraceKind {
     Tick = 1,
     /// The end of the file (`runs`, `total_ticks`).
     End = 2,
+    /// A mode-button press between two ticks: the recording build's new
+    /// mode (`mode`).
+    Switch = 3,
 }
 
 /// A request from the world (the host) to the board.
@@ -83,6 +90,8 @@ pub struct IntentBoardMessage<R> {
     pub error: u32,
     /// `REPORT`: the counters.
     pub report: IntentLoopReport,
+    /// `SWITCHED`: the new mode's index.
+    pub mode: u8,
 }
 
 /// A golden-trace frame.
@@ -103,6 +112,8 @@ pub struct IntentTraceMessage<R> {
     pub runs: u16,
     /// `END`: ticks in the file.
     pub total_ticks: u32,
+    /// `SWITCH`: the mode the recording build switched to.
+    pub mode: u8,
 }
 
 /// The largest plain (pre-COBS) encoding of a host request: an f64 MICO
@@ -215,6 +226,7 @@ pub unsafe fn encode_host<R: Real>(
                 state: m.state.core_value()?,
             },
             2 => HostFrame::Report,
+            3 => HostFrame::Switch,
             _ => return Err(IntentStatus::BadEnum),
         };
         // SAFETY: the caller's contract.
@@ -254,6 +266,7 @@ pub unsafe fn decode_host<R: Real>(
                 m.state = IntentState::from_core(&state);
             }
             HostFrame::Report => {}
+            HostFrame::Switch => m.kind = IntentHostKind::Switch as u32,
         }
         // SAFETY: checked by `output`; the caller's contract.
         unsafe { write(out, m) };
@@ -279,6 +292,7 @@ pub unsafe fn encode_board<R: Real>(
             1 => BoardFrame::Output(m.output.core_value()?),
             2 => BoardFrame::Error(link_error(m.error)?),
             3 => BoardFrame::Report(m.report.into()),
+            4 => BoardFrame::Switched { mode: m.mode },
             _ => return Err(IntentStatus::BadEnum),
         };
         // SAFETY: the caller's contract.
@@ -315,6 +329,7 @@ pub unsafe fn decode_board<R: Real>(
             output: zero_output(),
             error: IntentStatus::Ok as u32,
             report: IntentLoopReport::default(),
+            mode: 0,
         };
         match decode_frame::<BoardFrame<R>>(bytes)? {
             BoardFrame::Started { id } => m.id = id,
@@ -329,6 +344,10 @@ pub unsafe fn decode_board<R: Real>(
             BoardFrame::Report(r) => {
                 m.kind = IntentBoardKind::Report as u32;
                 m.report = r.into();
+            }
+            BoardFrame::Switched { mode } => {
+                m.kind = IntentBoardKind::Switched as u32;
+                m.mode = mode;
             }
         }
         // SAFETY: checked by `output`; the caller's contract.
@@ -358,6 +377,7 @@ pub unsafe fn decode_trace<R: Real>(
             output: zero_output(),
             runs: 0,
             total_ticks: 0,
+            mode: 0,
         };
         match decode_frame::<TraceFrame<R>>(bytes)? {
             TraceFrame::Header(h) => {
@@ -377,6 +397,10 @@ pub unsafe fn decode_trace<R: Real>(
             TraceFrame::End(TraceEnd { runs, ticks }) => {
                 m.runs = runs;
                 m.total_ticks = ticks;
+            }
+            TraceFrame::Switch(TraceSwitch { mode }) => {
+                m.kind = IntentTraceKind::Switch as u32;
+                m.mode = mode;
             }
         }
         // SAFETY: checked by `output`; the caller's contract.

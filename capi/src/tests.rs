@@ -383,7 +383,11 @@ fn link_messages_round_trip_through_the_c_structs() {
         user: [0.2, -0.1, 0.0, 0.0, 0.0, 0.0],
         state: IntentState::from_core(&h.start),
     };
-    for kind in [IntentHostKind::Start, IntentHostKind::Tick] {
+    for kind in [
+        IntentHostKind::Start,
+        IntentHostKind::Tick,
+        IntentHostKind::Switch,
+    ] {
         host.kind = kind as u32;
         let mut buf = [0u8; 2048];
         let mut n = 0usize;
@@ -402,6 +406,8 @@ fn link_messages_round_trip_through_the_c_structs() {
         assert_eq!(back.kind, kind as u32);
         match kind {
             IntentHostKind::Start => assert_eq!(back.start, host.start),
+            // The mode button carries nothing but its kind.
+            IntentHostKind::Switch => {}
             _ => assert_eq!((back.user, back.state), (host.user, host.state)),
         }
     }
@@ -421,6 +427,7 @@ fn link_messages_round_trip_through_the_c_structs() {
             },
             error: IntentStatus::from(e) as u32,
             report: Default::default(),
+            mode: 0,
         };
         let (mut buf, mut n) = ([0u8; 256], 0usize);
         // SAFETY: valid pointers and sizes.

@@ -10,6 +10,7 @@
 //! | [`HostFrame::Start`]: robot, configuration, goals, modes, start state | [`BoardFrame::Started`] or [`BoardFrame::Error`] |
 //! | [`HostFrame::Tick`]: the user's command and the robot's state | [`BoardFrame::Output`] or [`BoardFrame::Error`] |
 //! | [`HostFrame::Report`] | [`BoardFrame::Report`] |
+//! | [`HostFrame::Switch`]: the user pressed the mode button | [`BoardFrame::Switched`] or [`BoardFrame::Error`] |
 //!
 //! A frame that fails its CRC, does not decode, or carries values the
 //! controller rejects is answered with [`BoardFrame::Error`] and changes
@@ -36,6 +37,11 @@ pub enum HostFrame<R: Real> {
     },
     /// Ask for the loop's counters.
     Report,
+    /// The user pressed the mode button
+    /// ([`Controller::request_switch`](crate::Controller::request_switch)):
+    /// the next mode, cyclically, between two ticks. Appended last, so the
+    /// other variants keep their encodings.
+    Switch,
 }
 
 /// What the board answers.
@@ -53,6 +59,11 @@ pub enum BoardFrame<R: Real> {
     Error(LinkError),
     /// The loop's counters.
     Report(LoopReport),
+    /// The mode button was pressed; the run is now in this mode.
+    Switched {
+        /// The new mode's index.
+        mode: u8,
+    },
 }
 
 /// Why the board rejected a frame.

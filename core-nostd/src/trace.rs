@@ -4,7 +4,9 @@
 //!
 //! Wire format: a sequence of [`crate::frame`]s (COBS-framed postcard with a
 //! CRC-32), each a [`TraceFrame`]. A trace is one [`TraceHeader`] frame, then
-//! one [`TraceTick`] frame per tick, then one [`TraceEnd`] frame. A corrupt
+//! one [`TraceTick`] frame per tick (and a [`TraceSwitch`] frame where the
+//! user pressed the mode button between two ticks), then one [`TraceEnd`]
+//! frame. A corrupt
 //! or truncated frame fails to decode or fails its check; the replayer
 //! reports it and stops.
 
@@ -77,6 +79,14 @@ pub struct TraceEnd {
     pub ticks: u32,
 }
 
+/// The user pressed the mode button between two ticks
+/// ([`Controller::request_switch`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TraceSwitch {
+    /// The mode the recording build switched to.
+    pub mode: u8,
+}
+
 /// A frame of a trace file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
@@ -87,6 +97,9 @@ pub enum TraceFrame<R: Real> {
     Tick(TraceTick<R>),
     /// End of the file.
     End(TraceEnd),
+    /// A mode-button press in the current run. Appended last, so the other
+    /// variants keep their encodings (traces without presses are unchanged).
+    Switch(TraceSwitch),
 }
 
 /// The controller a [`TraceHeader`] (or a link's start frame) describes: a
@@ -151,6 +164,15 @@ impl<R: Real> Running<R> {
         match self {
             Running::Point(c) => c.set_mode(mode),
             Running::Arm(c) => c.set_mode(mode),
+        }
+    }
+
+    /// The user pressed the mode button: the next mode, cyclically
+    /// ([`Controller::request_switch`]). Returns the new mode.
+    pub fn request_switch(&mut self) -> usize {
+        match self {
+            Running::Point(c) => c.request_switch(),
+            Running::Arm(c) => c.request_switch(),
         }
     }
 

@@ -111,6 +111,20 @@ impl<R: Real> Replayer<R> {
                 self.ticks += 1;
                 None
             }
+            TraceFrame::Switch(sw) => {
+                let Some((id, c)) = self.controller.as_mut() else {
+                    return corrupt;
+                };
+                // The press comes between ticks: it belongs to the next one.
+                if c.request_switch() != usize::from(sw.mode) {
+                    return Some(Verdict::Mismatch {
+                        run: *id,
+                        tick: self.tick_in_run,
+                        field: "mode after the mode button",
+                    });
+                }
+                None
+            }
             TraceFrame::End(e) => Some(if e.runs != self.runs || e.ticks != self.ticks {
                 Verdict::Corrupt { offset }
             } else {
@@ -153,4 +167,97 @@ pub fn replay<R: Real>(trace: &[u8], scratch: &mut [u8]) -> Verdict {
         }
     }
     r.truncated()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use intent_core::frame::encode_frame;
+    use intent_core::trace::{
+        TraceEnd, TraceHeader, TraceRobot, TraceState, TraceSwitch, TraceTick,
+    };
+    use intent_core::{
+        Command, Controller, ControllerConfig, GoalSet, Inference, ModeSet, PointRobot, Pose,
+        SelectionScheme, Space,
+    };
+    use nalgebra::Vector2;
+
+    /// A two-tick R2 run with a mode-button press between the ticks, as
+    /// `host-sim golden` writes it; `wrong` records the other of the two
+    /// modes than the one the press gave.
+    fn trace(wrong: bool) -> ([u8; 2048], usize) {
+        let header = TraceHeader {
+            id: 3,
+            robot: TraceRobot::Point(Space::R2),
+            config: ControllerConfig::paper(Inference::paper_dnf(), SelectionScheme::Kl),
+            goals: GoalSet::new(&[
+                Pose::R2(Vector2::new(0.5, 0.3)),
+                Pose::R2(Vector2::new(0.5, -0.3)),
+            ])
+            .unwrap(),
+            modes: ModeSet::singles(2).unwrap(),
+            initial_mode: 0,
+            start: TraceState::Pose(Pose::R2(Vector2::new(0.0, 0.0))),
+            ticks: 2,
+        };
+        let mut c = Controller::<f32, _>::new(
+            PointRobot { space: Space::R2 },
+            header.config,
+            header.goals.clone(),
+            header.modes.clone(),
+            0,
+            &Pose::R2(Vector2::new(0.0, 0.0)),
+        )
+        .unwrap();
+        let mut out = [0u8; 2048];
+        let mut n = 0;
+        let mut push = |f: &TraceFrame<f32>| {
+            let mut plain = [0u8; 1024];
+            let mut framed = [0u8; 1100];
+            let bytes = encode_frame(f, &mut plain, &mut framed).unwrap();
+            out[n..n + bytes.len()].copy_from_slice(bytes);
+            n += bytes.len();
+        };
+        push(&TraceFrame::Header(header));
+        let mut u = Command::zeros();
+        u[0] = 0.2;
+        for (k, x) in [0.0f32, 0.02].into_iter().enumerate() {
+            let state = TraceState::Pose(Pose::R2(Vector2::new(x, 0.0)));
+            let TraceState::Pose(p) = state else {
+                unreachable!()
+            };
+            let output = c.tick(&u, &p).unwrap();
+            push(&TraceFrame::Tick(TraceTick {
+                user: u,
+                state,
+                output,
+            }));
+            if k == 0 {
+                let mode = c.request_switch() as u8;
+                let mode = if wrong { 1 - mode } else { mode };
+                push(&TraceFrame::Switch(TraceSwitch { mode }));
+            }
+        }
+        push(&TraceFrame::End(TraceEnd { runs: 1, ticks: 2 }));
+        (out, n)
+    }
+
+    #[test]
+    fn a_recorded_mode_button_press_replays_and_a_wrong_mode_is_a_mismatch() {
+        let mut scratch = [0u8; 1024];
+        let (t, n) = trace(false);
+        assert_eq!(
+            replay::<f32>(&t[..n], &mut scratch),
+            Verdict::Pass { runs: 1, ticks: 2 }
+        );
+        let (t, n) = trace(true);
+        assert_eq!(
+            replay::<f32>(&t[..n], &mut scratch),
+            Verdict::Mismatch {
+                run: 3,
+                tick: 1,
+                field: "mode after the mode button"
+            }
+        );
+    }
 }

@@ -90,6 +90,13 @@ impl<R: Real> Session<R> {
                 }
             }
             HostFrame::Report => self.report_answer(),
+            HostFrame::Switch => match self.run.as_mut() {
+                // A mode index fits u8: mode sets hold at most MAX_MODES.
+                Some(run) => BoardFrame::Switched {
+                    mode: u8::try_from(run.request_switch()).unwrap_or(u8::MAX),
+                },
+                None => BoardFrame::Error(LinkError::NotStarted),
+            },
         }
     }
 }
@@ -174,6 +181,49 @@ mod tests {
         }
         assert_eq!(s.report.ticks, 6);
         assert_eq!(s.report.rejected, 0);
+    }
+
+    #[test]
+    fn the_mode_button_on_the_link_is_the_controllers_request_switch() {
+        // Before any start: refused. After: the next mode, cyclically (two
+        // modes: 0 -> 1 -> 0), not counted as a tick; the next tick runs in
+        // the mode the press chose, as the controller's own press does.
+        let mut s = Session::<f32>::new();
+        assert_eq!(
+            send(&mut s, &HostFrame::Switch, None),
+            BoardFrame::Error(LinkError::NotStarted)
+        );
+        let h = header();
+        let TraceState::Pose(start) = h.start else {
+            unreachable!()
+        };
+        let mut local = Controller::new(
+            PointRobot { space: Space::R2 },
+            h.config,
+            h.goals.clone(),
+            h.modes.clone(),
+            0,
+            &start,
+        )
+        .unwrap();
+        send(&mut s, &HostFrame::Start(h), None);
+        assert_eq!(
+            send(&mut s, &HostFrame::Switch, None),
+            BoardFrame::Switched { mode: 1 }
+        );
+        assert_eq!(local.request_switch(), 1);
+        let HostFrame::Tick { user, .. } = tick(0.0) else {
+            unreachable!()
+        };
+        let want = local
+            .tick(&user, &Pose::R2(Vector2::new(0.0, 0.0)))
+            .unwrap();
+        assert_eq!(send(&mut s, &tick(0.0), None), BoardFrame::Output(want));
+        assert_eq!(
+            send(&mut s, &HostFrame::Switch, None),
+            BoardFrame::Switched { mode: 0 }
+        );
+        assert_eq!((s.report.ticks, s.report.rejected), (1, 1));
     }
 
     #[test]

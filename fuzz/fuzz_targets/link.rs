@@ -3,7 +3,7 @@
 //! same bytes as the body of a frame with a valid CRC, so that mutations
 //! reach postcard's decoding, the types' validation and the controller.
 //! Nothing panics; every frame gets exactly one answer; an output never
-//! comes before a run has started.
+//! (nor a mode-button answer) comes before a run has started.
 #![no_main]
 
 use firmware::session::Session;
@@ -21,6 +21,7 @@ fn answer_all(bytes: &[u8]) {
             match s.answer(f) {
                 BoardFrame::Started { .. } => started = true,
                 BoardFrame::Output(_) => assert!(started, "an output before any start"),
+                BoardFrame::Switched { .. } => assert!(started, "a mode switch before any start"),
                 BoardFrame::Error(_) | BoardFrame::Report(_) => {}
             }
         }

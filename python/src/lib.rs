@@ -402,6 +402,13 @@ impl Wrapped {
         .map_err(value_error)
     }
 
+    fn request_switch(&mut self) -> usize {
+        match &mut self.core {
+            Core::F64(c) => c.request_switch(),
+            Core::F32(c) => c.request_switch(),
+        }
+    }
+
     fn distribution(&self) -> Vec<f64> {
         match &self.core {
             Core::F64(c) => c.distribution().probabilities().to_vec(),
@@ -499,6 +506,13 @@ impl Controller {
     /// Sets the current mode by hand (the user pressed the mode button).
     fn set_mode(&mut self, mode: i64) -> PyResult<()> {
         self.inner.set_mode(index("mode", mode)?)
+    }
+
+    /// The user pressed the mode button: the next mode, cyclically; the
+    /// dimensions of the mode left count as settled for stall-aware
+    /// selection, and a selection under way is dropped. Returns the new mode.
+    fn request_switch(&mut self) -> usize {
+        self.inner.request_switch()
     }
 
     /// The current mode's index.
@@ -642,6 +656,13 @@ impl MicoController {
     /// Sets the current mode by hand.
     fn set_mode(&mut self, mode: i64) -> PyResult<()> {
         self.inner.set_mode(index("mode", mode)?)
+    }
+
+    /// The user pressed the mode button: the next mode, cyclically; the
+    /// dimensions of the mode left count as settled for stall-aware
+    /// selection, and a selection under way is dropped. Returns the new mode.
+    fn request_switch(&mut self) -> usize {
+        self.inner.request_switch()
     }
 
     /// The current mode's index.
@@ -1272,6 +1293,15 @@ fn golden_runs<R: Real>(
                 let o = Tick::from_output(&t.output, n);
                 td.set_item("output", Py::new(py, o)?)?;
                 ticks.push(td.into_any().unbind());
+            }
+            TraceFrame::Switch(sw) => {
+                let Some((_, ticks, _)) = current.as_mut() else {
+                    return Err(value_error("a mode-button press before any header"));
+                };
+                // In the tick list where it happened, as {"switch": mode}.
+                let sd = PyDict::new(py);
+                sd.set_item("switch", sw.mode)?;
+                ticks.push(sd.into_any().unbind());
             }
             TraceFrame::End(_) => {
                 ended = true;

@@ -30,6 +30,10 @@ def test_golden_traces_replay_bit_for_bit_through_tick(golden_dir, precision):
         assert c.precision == precision
         arms += isinstance(c, idis.MicoController)
         for t in run["ticks"]:
+            if "switch" in t:
+                # A mode-button press between two ticks: the same next mode.
+                assert c.request_switch() == t["switch"], f"run {run['id']}"
+                continue
             got = c.tick(t["user"], t["state"])
             exp = t["output"]
             where = f"run {run['id']} tick {ticks}"

@@ -1095,8 +1095,8 @@ static void F(test_link)(void)
         memcpy(frame, start_frame, n_start);
         REJECT(INTENT_STATUS_FRAME_DECODE, N(link_decode_board)(frame, n_start, &W.OUTS.board));
     }
-    /* Host messages with bad fields. */
-    h.kind = 3;
+    /* Host messages with bad fields (kinds 0..=3 exist). */
+    h.kind = 4;
     REJECT(INTENT_STATUS_BAD_ENUM,
            N(link_encode_host)(&h, W.outs.enc, sizeof W.outs.enc, &W.outs.written));
     h.kind = INTENT_HOST_KIND_START;
@@ -1232,10 +1232,34 @@ static void F(test_link)(void)
         REJECT(INTENT_STATUS_CONFIG_DISTRIBUTION_ZERO_MASS,
                N(link_encode_board)(&bad, W.outs.enc, sizeof W.outs.enc, &W.outs.written));
         bad = b;
-        bad.kind = 4;
+        bad.kind = 5; /* kinds 0..=4 exist */
         REJECT(INTENT_STATUS_BAD_ENUM,
                N(link_encode_board)(&bad, W.outs.enc, sizeof W.outs.enc, &W.outs.written));
     }
+
+    /* Host SWITCH (the mode button) round trip. */
+    memset(&h, 0, sizeof h);
+    h.kind = INTENT_HOST_KIND_SWITCH;
+    EXPECT_OK(N(link_encode_host)(&h, W.outs.enc, sizeof W.outs.enc, &W.outs.written));
+    n = W.outs.written;
+    memcpy(frame, W.outs.enc, n);
+    fill_sentinel();
+    EXPECT_OK(N(link_decode_host)(frame, n, &W.OUTS.host));
+    check(W.OUTS.host.kind == INTENT_HOST_KIND_SWITCH, "%s host switch round trip: kind %u", PREC,
+          (unsigned)W.OUTS.host.kind);
+
+    /* Board SWITCHED round trip. */
+    memset(&b, 0, sizeof b);
+    b.kind = INTENT_BOARD_KIND_SWITCHED;
+    b.mode = 3;
+    EXPECT_OK(N(link_encode_board)(&b, W.outs.enc, sizeof W.outs.enc, &W.outs.written));
+    n = W.outs.written;
+    memcpy(frame, W.outs.enc, n);
+    fill_sentinel();
+    EXPECT_OK(N(link_decode_board)(frame, n, &W.OUTS.board));
+    check(W.OUTS.board.kind == INTENT_BOARD_KIND_SWITCHED && W.OUTS.board.mode == 3,
+          "%s board switched round trip: kind %u mode %u", PREC, (unsigned)W.OUTS.board.kind,
+          (unsigned)W.OUTS.board.mode);
 
     /* Board STARTED. */
     memset(&b, 0, sizeof b);

@@ -120,7 +120,8 @@ static char field_buf[64];
  * The replayer of one precision. FIRST_DIFF names the first field in
  * which two outputs differ (NULL when none); REPLAY walks a file's frames.
  */
-#define DEFINE_REPLAY(SUFFIX, LABEL, IS_F32, TRACE_MSG, OUTPUT, DECODE, INIT, TICK, SIZE, SAME) \
+#define DEFINE_REPLAY(SUFFIX, LABEL, IS_F32, TRACE_MSG, OUTPUT, DECODE, INIT, TICK, SWITCH, SIZE, \
+                      SAME)                                                            \
     static const char *first_difference_##SUFFIX(const OUTPUT *a, const OUTPUT *b)     \
     {                                                                                  \
         int i;                                                                         \
@@ -232,6 +233,23 @@ static char field_buf[64];
                 ticks++;                                                               \
                 break;                                                                 \
             }                                                                          \
+            case INTENT_TRACE_KIND_SWITCH: {                                           \
+                unsigned char mode = 0;                                                \
+                if (!have_controller) {                                                \
+                    printf("replay-c: FAIL " LABEL " mode button before any header "   \
+                           "(offset %zu)\n",                                          \
+                           offset);                                                    \
+                    return 1;                                                          \
+                }                                                                      \
+                st = SWITCH((struct intent_controller *)memory.bytes, &mode);          \
+                if (st != INTENT_STATUS_OK || mode != msg.mode) {                      \
+                    printf("replay-c: FAIL " LABEL " run %u before tick %lu: mode "    \
+                           "button gave mode %u, recorded %u\n",                      \
+                           run_id, tick_in_run, (unsigned)mode, (unsigned)msg.mode);   \
+                    return 1;                                                          \
+                }                                                                      \
+                break;                                                                 \
+            }                                                                          \
             case INTENT_TRACE_KIND_END:                                                \
                 if (msg.runs != runs || msg.total_ticks != ticks) {                    \
                     printf("replay-c: FAIL " LABEL " end frame counts runs=%u "        \
@@ -255,11 +273,11 @@ static char field_buf[64];
     }
 
 DEFINE_REPLAY(f32, "f32", 1, struct intent_trace_message, struct intent_output,
-              intent_trace_decode, intent_init_start, intent_tick,
+              intent_trace_decode, intent_init_start, intent_tick, intent_request_switch,
               intent_controller_size, same_f32)
 DEFINE_REPLAY(f64, "f64", 0, struct intent64_trace_message, struct intent64_output,
               intent64_trace_decode, intent64_init_start, intent64_tick,
-              intent64_controller_size, same_f64)
+              intent64_request_switch, intent64_controller_size, same_f64)
 
 static int replay_path(const char *dir, const char *name, int f64)
 {

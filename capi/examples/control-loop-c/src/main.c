@@ -122,6 +122,18 @@ static void handle(enum push_result frame, size_t len)
                     answer_error(s);
                 }
             }
+        } else if (request.kind == INTENT_HOST_KIND_SWITCH) {
+            /* The user pressed the mode button. */
+            if (!running) {
+                answer_error(INTENT_STATUS_LINK_NOT_STARTED);
+            } else {
+                s = intent_request_switch(CONTROLLER, &answer.mode);
+                if (s == INTENT_STATUS_OK) {
+                    answer.kind = INTENT_BOARD_KIND_SWITCHED;
+                } else {
+                    answer_error(s);
+                }
+            }
         } else {
             /* INTENT_HOST_KIND_REPORT: the counters go in just before the
              * answer is encoded. */

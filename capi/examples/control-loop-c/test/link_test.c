@@ -205,6 +205,12 @@ int main(int argc, char **argv)
     a = request(&tick);
     expect_error(&a, INTENT_STATUS_LINK_NOT_STARTED, "a tick before any start");
     sent_errors++;
+    struct intent_host_message early;
+    memset(&early, 0, sizeof early);
+    early.kind = INTENT_HOST_KIND_SWITCH;
+    a = request(&early);
+    expect_error(&a, INTENT_STATUS_LINK_NOT_STARTED, "a mode-button press before any start");
+    sent_errors++;
 
     /* 2. A corrupt frame: COBS-valid, not a message with its CRC. */
     static const uint8_t corrupt[] = {0x05, 0x01, 0x02, 0x03, 0x04, 0x00};
@@ -282,6 +288,19 @@ int main(int argc, char **argv)
     a = request(&start);
     if (a.kind != INTENT_BOARD_KIND_STARTED || a.id != 8) {
         fail("the second start was not answered STARTED 8", (long)a.kind);
+    }
+
+    /* 7b. The mode button: two modes, from mode 0 to 1 and back to 0. */
+    struct intent_host_message press;
+    memset(&press, 0, sizeof press);
+    press.kind = INTENT_HOST_KIND_SWITCH;
+    a = request(&press);
+    if (a.kind != INTENT_BOARD_KIND_SWITCHED || a.mode != 1) {
+        fail("the first mode-button press was not answered SWITCHED 1", (long)a.mode);
+    }
+    a = request(&press);
+    if (a.kind != INTENT_BOARD_KIND_SWITCHED || a.mode != 0) {
+        fail("the second mode-button press was not answered SWITCHED 0", (long)a.mode);
     }
 
     /* 8. The report counts what was sent. */
