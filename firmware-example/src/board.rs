@@ -175,6 +175,18 @@ pub mod uart {
         regs::arm_rx_interrupt(false);
     }
 
+    /// The byte waiting in the UART, if there is one, without waiting (for
+    /// an application whose own interrupt handler takes the bytes).
+    pub fn try_read() -> Option<u8> {
+        regs::try_read()
+    }
+
+    /// Arms (`true`) or masks the receive interrupt, for such an
+    /// application. A masked UART keeps the byte it holds for the next read.
+    pub fn listen(on: bool) {
+        regs::arm_rx_interrupt(on);
+    }
+
     /// Sends every byte, waiting for room.
     pub fn write_all(bytes: &[u8]) {
         for &b in bytes {
