@@ -6,7 +6,9 @@
 //! * `uart_rx`, a hardware task bound to the PL011's interrupt (UART0,
 //!   priority 2), moves each received byte into a channel (`rtic-sync`).
 //!   When the channel is full it masks the interrupt and leaves the byte in
-//!   the UART, which holds back the next one: no byte is lost.
+//!   the UART (QEMU's PL011 then holds back the next): no byte is lost.
+//!   `tick` masks it too while it works on a frame, and arms it again when
+//!   the channel is empty.
 //! * `tick`, a software task (priority 1), is the periodic task: spawned
 //!   once per control period, it reads one input frame from the channel
 //!   (waiting for its bytes, asleep), answers it, and sets when the next
@@ -18,8 +20,9 @@
 //! The period is driven from the board's clock (`firmware::board::clock`,
 //! SysTick at 12.5 MHz counting its wraps), not from an `rtic-monotonics`
 //! timer: that clock already owns the SysTick exception and times each
-//! tick to the count, and the monotonic's SysTick driver would define the
-//! same exception handler and count only whole ticks of its interrupt rate.
+//! tick to the count, where the monotonic's SysTick driver (3.0) defines
+//! the same exception handler and interrupts once per tick of its rate, so
+//! it counts in whole interrupts (1 ms at its default 1 kHz).
 //!
 //! Timing is the hand-written loop's: a tick's work runs from its input
 //! frame's last byte to its answer's last byte, and a deadline miss is a
@@ -161,6 +164,12 @@ mod app {
             };
             if let Some(frame) = l.input.push(byte) {
                 let t_in = clock::now();
+                // Bytes that come during the work (the host's next frame,
+                // which under QEMU can overtake the end of this tick) wait
+                // in the UART, as in the hand-written loop: otherwise
+                // `uart_rx` would take up to a channel's worth of them
+                // inside the timed work, a varying count of instructions.
+                uart::listen(false);
                 break (l.session.answer(frame), t_in);
             }
         };
