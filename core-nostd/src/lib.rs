@@ -125,6 +125,8 @@ pub mod controller;
 pub mod distribution;
 pub mod frame;
 pub mod inference;
+#[cfg(feature = "lanes")]
+pub mod lanes;
 pub mod link;
 pub mod mode;
 pub mod pose;

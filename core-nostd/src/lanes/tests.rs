@@ -1,0 +1,542 @@
+//! Every kernel against its scalar `libm` function, lane by lane, by bits.
+
+#![allow(clippy::excessive_precision)]
+
+use super::*;
+use proptest::prelude::*;
+use std::string::String;
+use std::vec::Vec;
+
+/// Same bits, or both NaN.
+fn same(a: f64, b: f64) -> bool {
+    (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
+}
+
+/// A lane-wise kernel of one argument and the scalar function it ports.
+#[derive(Clone, Copy)]
+struct Unary {
+    name: &'static str,
+    lane: fn(f64x4) -> f64x4,
+    scalar: fn(f64) -> f64,
+}
+
+/// A lane-wise kernel of two arguments and the scalar function it ports.
+#[derive(Clone, Copy)]
+struct Binary {
+    name: &'static str,
+    lane: fn(f64x4, f64x4) -> f64x4,
+    scalar: fn(f64, f64) -> f64,
+}
+
+fn scalar_acos_clamped(x: f64) -> f64 {
+    libm::acos(libm::fmin(libm::fmax(x, -1.0), 1.0))
+}
+
+const EXP: Unary = Unary {
+    name: "exp",
+    lane: exp,
+    scalar: libm::exp,
+};
+const LOG: Unary = Unary {
+    name: "log",
+    lane: log,
+    scalar: libm::log,
+};
+const LOG2: Unary = Unary {
+    name: "log2",
+    lane: log2,
+    scalar: libm::log2,
+};
+const ACOS: Unary = Unary {
+    name: "acos",
+    lane: acos,
+    scalar: libm::acos,
+};
+const ACOS_CLAMPED: Unary = Unary {
+    name: "acos_clamped",
+    lane: acos_clamped,
+    scalar: scalar_acos_clamped,
+};
+const ATAN: Unary = Unary {
+    name: "atan",
+    lane: atan,
+    scalar: libm::atan,
+};
+const SQRT: Unary = Unary {
+    name: "sqrt",
+    lane: sqrt,
+    scalar: libm::sqrt,
+};
+const FABS: Unary = Unary {
+    name: "fabs",
+    lane: fabs,
+    scalar: libm::fabs,
+};
+const FLOOR: Unary = Unary {
+    name: "floor",
+    lane: floor,
+    scalar: libm::floor,
+};
+const UNARY: [Unary; 9] = [EXP, LOG, LOG2, ACOS, ACOS_CLAMPED, ATAN, SQRT, FABS, FLOOR];
+
+const ATAN2: Binary = Binary {
+    name: "atan2",
+    lane: atan2,
+    scalar: libm::atan2,
+};
+const FMAX: Binary = Binary {
+    name: "fmax",
+    lane: fmax,
+    scalar: libm::fmax,
+};
+const FMIN: Binary = Binary {
+    name: "fmin",
+    lane: fmin,
+    scalar: libm::fmin,
+};
+const BINARY: [Binary; 3] = [ATAN2, FMAX, FMIN];
+
+/// The first lane where `f.lane` and `f.scalar` disagree on `xs`.
+fn check1(f: Unary, xs: [f64; 4]) -> Result<(), String> {
+    let got = (f.lane)(f64x4::new(xs)).to_array();
+    for i in 0..4 {
+        let want = (f.scalar)(xs[i]);
+        if !same(got[i], want) {
+            return Err(std::format!(
+                "{}({:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
+                f.name,
+                xs[i],
+                xs[i].to_bits(),
+                i,
+                got[i],
+                got[i].to_bits(),
+                want,
+                want.to_bits()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The first lane where `f.lane` and `f.scalar` disagree on `(a, b)`.
+fn check2(f: Binary, a: [f64; 4], b: [f64; 4]) -> Result<(), String> {
+    let got = (f.lane)(f64x4::new(a), f64x4::new(b)).to_array();
+    for i in 0..4 {
+        let want = (f.scalar)(a[i], b[i]);
+        if !same(got[i], want) {
+            return Err(std::format!(
+                "{}({:e} = {:#018x}, {:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
+                f.name,
+                a[i],
+                a[i].to_bits(),
+                b[i],
+                b[i].to_bits(),
+                i,
+                got[i],
+                got[i].to_bits(),
+                want,
+                want.to_bits()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks every input in every lane position: window `i` is
+/// `xs[i], xs[i + 1], xs[i + 2], xs[i + 3]` (wrapping), so each input sits
+/// in each lane with varied neighbours. Returns the number of lane checks.
+fn check1_all(f: Unary, xs: &[f64]) -> usize {
+    let n = xs.len();
+    for i in 0..n {
+        let v = [xs[i], xs[(i + 1) % n], xs[(i + 2) % n], xs[(i + 3) % n]];
+        if let Err(e) = check1(f, v) {
+            panic!("{e}");
+        }
+    }
+    4 * n
+}
+
+/// [`check1_all`] for two arguments: pairs `(a[i], b[i])`.
+fn check2_all(f: Binary, a: &[f64], b: &[f64]) -> usize {
+    let n = a.len();
+    assert_eq!(n, b.len());
+    for i in 0..n {
+        let j = |d: usize| (i + d) % n;
+        let va = [a[i], a[j(1)], a[j(2)], a[j(3)]];
+        let vb = [b[i], b[j(1)], b[j(2)], b[j(3)]];
+        if let Err(e) = check2(f, va, vb) {
+            panic!("{e}");
+        }
+    }
+    4 * n
+}
+
+/// `x` and its neighbours up to three ulps either way (along the bit
+/// patterns), with both signs.
+fn around(x: f64, out: &mut Vec<f64>) {
+    let b = x.abs().to_bits();
+    for d in 0..=3u64 {
+        for v in [b.wrapping_add(d), b.wrapping_sub(d)] {
+            out.push(f64::from_bits(v));
+            out.push(-f64::from_bits(v));
+        }
+    }
+}
+
+/// The float whose upper 32 bits are `hw` and whose lower 32 bits are zero:
+/// where musl's high-word comparisons switch.
+fn hw(h: u32) -> f64 {
+    f64::from_bits(u64::from(h) << 32)
+}
+
+/// Special inputs for every function.
+fn specials() -> Vec<f64> {
+    let mut v = std::vec![
+        0.0,
+        -0.0,
+        f64::from_bits(1),
+        -f64::from_bits(1),
+        f64::from_bits(0x000f_ffff_ffff_ffff),
+        f64::MIN_POSITIVE,
+        -f64::MIN_POSITIVE,
+        1.0,
+        -1.0,
+        0.5,
+        -0.5,
+        2.0,
+        f64::MAX,
+        -f64::MAX,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        -f64::NAN,
+        f64::from_bits(0x7ff0_0000_0000_0001),
+        f64::from_bits(0xfff4_0000_dead_beef),
+        core::f64::consts::PI,
+        -core::f64::consts::PI,
+        core::f64::consts::FRAC_PI_2,
+        core::f64::consts::LN_2,
+        core::f64::consts::SQRT_2,
+        core::f64::consts::FRAC_1_SQRT_2,
+        1e-300,
+        1e300,
+        4_503_599_627_370_496.0,
+        -4_503_599_627_370_495.5,
+    ];
+    for x in [
+        1.0,
+        0.5,
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        4_503_599_627_370_496.0,
+        709.782712893383973096,
+        708.39641853226410622,
+        745.13321910194110842,
+    ] {
+        around(x, &mut v);
+    }
+    // The high-word breakpoints of exp, log, acos, atan.
+    for h in [
+        0x4086_232b,
+        0x3fd6_2e42,
+        0x3fd6_2e43,
+        0x3ff0_a2b2,
+        0x3e30_0000,
+        0x3e30_0001,
+        0x3fe6_a09e,
+        0x3fe0_0000,
+        0x3c60_0000,
+        0x3c60_0001,
+        0x4410_0000,
+        0x3e40_0000,
+        0x3fdc_0000,
+        0x3fe6_0000,
+        0x3ff3_0000,
+        0x4003_8000,
+        0x7fef_ffff,
+    ] {
+        around(hw(h), &mut v);
+    }
+    v
+}
+
+#[test]
+fn special_inputs_unary() {
+    let xs = specials();
+    let mut n = 0;
+    for f in UNARY {
+        n += check1_all(f, &xs);
+    }
+    assert!(n > 9 * 4 * 300, "{n} lane checks");
+}
+
+#[test]
+fn special_inputs_binary_cross_product() {
+    let s = specials();
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    for &x in &s {
+        for &y in &s {
+            a.push(x);
+            b.push(y);
+        }
+    }
+    for f in BINARY {
+        check2_all(f, &a, &b);
+    }
+}
+
+#[test]
+fn atan2_ratio_breakpoints() {
+    // |y / x| near 2^64 and 2^-64 (where atan2 stops calling atan), x = 1
+    // (where it calls atan(y)), and x or y at the other breakpoints.
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    let s = specials();
+    for &x in &[1.0, -1.0, 3.0, -3.0, 1e-310, -1e-310, 1e200, 7.5e-5] {
+        for e in [64, -64, 63, -63, 65, -65, 0] {
+            let mut ys = Vec::new();
+            around(x * libm::scalbn(1.0, e), &mut ys);
+            for y in ys {
+                a.push(y);
+                b.push(x);
+                a.push(x);
+                b.push(y);
+            }
+        }
+    }
+    for &y in &s {
+        a.push(y);
+        b.push(1.0);
+    }
+    check2_all(ATAN2, &a, &b);
+}
+
+/// A small, fixed-seed generator (SplitMix64) for the sweep.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// A value with a uniformly random exponent in `[lo, hi)` (unbiased
+    /// powers of two), a random mantissa and a random sign.
+    fn log_uniform(&mut self, lo: i32, hi: i32) -> f64 {
+        let r = self.next();
+        let span = (hi - lo) as u64;
+        let e = (lo + ((r >> 52) % span) as i32 + 1023) as u64;
+        f64::from_bits((r & 0x8000_0000_0000_0000) | (e << 52) | (r & 0x000f_ffff_ffff_ffff))
+    }
+    /// Uniform in `[lo, hi)`.
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let u = (self.next() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0);
+        lo + (hi - lo) * u
+    }
+}
+
+/// The inputs of one function's sweep: a third random bit patterns, the
+/// rest from the function's interesting ranges.
+fn sweep_inputs(
+    g: &mut SplitMix,
+    n: usize,
+    ranged: &dyn Fn(&mut SplitMix, usize) -> f64,
+) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            if i % 3 == 0 {
+                f64::from_bits(g.next())
+            } else {
+                ranged(g, i)
+            }
+        })
+        .collect()
+}
+
+/// How one function's sweep draws its non-random-bits inputs.
+type Ranged<'a> = &'a dyn Fn(&mut SplitMix, usize) -> f64;
+
+const SWEEP: usize = 1 << 22;
+
+/// Four million inputs per function from a fixed-seed generator (about
+/// fifty million lane checks in all). Long in a debug build; run with
+/// `cargo test --release`.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "long sweep: run with --release")]
+fn deterministic_sweep() {
+    let mut g = SplitMix(0x5eed_1a4e_2026_0023);
+    let mut checks = 0usize;
+    let cases: [(Unary, Ranged); 9] = [
+        (EXP, &|g, i| match i % 3 {
+            1 => g.uniform(-746.0, 710.0),
+            _ => g.log_uniform(-40, 10),
+        }),
+        (LOG, &|g, i| match i % 3 {
+            1 => g.uniform(0.5, 2.0),
+            _ => g.log_uniform(-1074 + 52, 1024).abs(),
+        }),
+        (LOG2, &|g, i| match i % 3 {
+            1 => 1.0 + g.uniform(-1e-6, 1e-6),
+            _ => g.log_uniform(-1022, 1024).abs(),
+        }),
+        (ACOS, &|g, i| match i % 3 {
+            1 => g.uniform(-1.0, 1.0),
+            _ => g.log_uniform(-60, 1),
+        }),
+        (ACOS_CLAMPED, &|g, _| g.uniform(-1.5, 1.5)),
+        (ATAN, &|g, i| match i % 3 {
+            1 => g.uniform(-3.0, 3.0),
+            _ => g.log_uniform(-30, 70),
+        }),
+        (SQRT, &|g, _| g.log_uniform(-1022, 1024).abs()),
+        (FABS, &|g, _| g.uniform(-1.0, 1.0)),
+        (FLOOR, &|g, i| match i % 3 {
+            1 => g.uniform(-8.0, 8.0),
+            _ => g.log_uniform(-3, 54),
+        }),
+    ];
+    for (f, ranged) in cases {
+        let xs = sweep_inputs(&mut g, SWEEP, ranged);
+        for c in xs.chunks_exact(4) {
+            if let Err(e) = check1(f, [c[0], c[1], c[2], c[3]]) {
+                panic!("{e}");
+            }
+        }
+        checks += xs.len();
+    }
+    for f in BINARY {
+        let ys = sweep_inputs(&mut g, SWEEP, &|g, i| match i % 3 {
+            1 => g.uniform(-4.0, 4.0),
+            _ => g.log_uniform(-80, 80),
+        });
+        let xs = sweep_inputs(&mut g, SWEEP, &|g, i| match i % 3 {
+            1 => g.uniform(-4.0, 4.0),
+            _ => g.log_uniform(-80, 80),
+        });
+        for (a, b) in ys.chunks_exact(4).zip(xs.chunks_exact(4)) {
+            if let Err(e) = check2(f, [a[0], a[1], a[2], a[3]], [b[0], b[1], b[2], b[3]]) {
+                panic!("{e}");
+            }
+        }
+        checks += ys.len();
+    }
+    assert_eq!(checks, 12 * SWEEP);
+}
+
+/// The comparison is able to fail: a kernel that is one ulp off in one lane,
+/// or has the wrong sign of zero, or a number where libm has a NaN, is
+/// caught; a NaN of another payload is not a failure.
+#[test]
+fn comparison_catches_one_ulp() {
+    fn exp_one_ulp_off(x: f64x4) -> f64x4 {
+        let mut a = exp(x).to_array();
+        a[2] = f64::from_bits(a[2].to_bits() + 1);
+        f64x4::new(a)
+    }
+    let bad = Unary {
+        name: "exp+1ulp",
+        lane: exp_one_ulp_off,
+        scalar: libm::exp,
+    };
+    let e = check1(bad, [0.1, 0.2, 0.3, 0.4]).unwrap_err();
+    assert!(e.contains("lane 2"), "{e}");
+    assert!(check1(EXP, [0.1, 0.2, 0.3, 0.4]).is_ok());
+
+    fn neg_zero(x: f64x4) -> f64x4 {
+        -fabs(x)
+    }
+    let bad = Unary {
+        name: "-fabs",
+        lane: neg_zero,
+        scalar: libm::fabs,
+    };
+    assert!(check1(bad, [0.0; 4]).is_err());
+
+    fn not_nan(x: f64x4) -> f64x4 {
+        fabs(x)
+    }
+    let bad = Unary {
+        name: "fabs as sqrt",
+        lane: not_nan,
+        scalar: libm::sqrt,
+    };
+    assert!(check1(bad, [-4.0, 4.0, 1.0, 0.0]).is_err());
+
+    assert!(same(f64::NAN, -f64::from_bits(0x7ff0_0000_0000_0001)));
+    assert!(!same(0.0, -0.0));
+    assert!(!same(1.0, f64::from_bits(1.0f64.to_bits() + 1)));
+}
+
+/// `a * b + c` on lanes rounds twice, like the scalar code: with these
+/// operands a fused multiply-add would give a different result.
+#[test]
+fn lane_arithmetic_is_not_fused() {
+    let a = 1.0 + f64::EPSILON;
+    let b = 1.0 - f64::EPSILON;
+    let c = -1.0;
+    let unfused = core::hint::black_box(a) * core::hint::black_box(b) + c;
+    // The exact product is 1 - eps^2; a fused result would be -eps^2.
+    assert_eq!(unfused, 0.0);
+    let v = f64x4::splat(core::hint::black_box(a)) * f64x4::splat(core::hint::black_box(b))
+        + f64x4::splat(c);
+    for x in v.to_array() {
+        assert_eq!(x.to_bits(), unfused.to_bits());
+    }
+}
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    any::<u64>().prop_map(f64::from_bits)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4096))]
+
+    #[test]
+    fn random_bits_unary(a in any_f64(), b in any_f64(), c in any_f64(), d in any_f64()) {
+        for f in UNARY {
+            prop_assert!(check1(f, [a, b, c, d]).is_ok(), "{}", check1(f, [a, b, c, d]).unwrap_err());
+        }
+    }
+
+    #[test]
+    fn random_bits_binary(y in prop::array::uniform4(any_f64()), x in prop::array::uniform4(any_f64())) {
+        for f in BINARY {
+            prop_assert!(check2(f, y, x).is_ok(), "{}", check2(f, y, x).unwrap_err());
+        }
+    }
+
+    #[test]
+    fn exp_ranges(x in prop::array::uniform4(-746.0f64..710.0), t in prop::array::uniform4(-1.1f64..1.1)) {
+        prop_assert!(check1(EXP, x).is_ok(), "{}", check1(EXP, x).unwrap_err());
+        prop_assert!(check1(EXP, t).is_ok(), "{}", check1(EXP, t).unwrap_err());
+    }
+
+    #[test]
+    fn log_ranges(x in prop::array::uniform4(0.5f64..2.0), p in prop::array::uniform4(0.0f64..1.0)) {
+        for f in [LOG, LOG2] {
+            prop_assert!(check1(f, x).is_ok(), "{}", check1(f, x).unwrap_err());
+            prop_assert!(check1(f, p).is_ok(), "{}", check1(f, p).unwrap_err());
+        }
+    }
+
+    #[test]
+    fn acos_ranges(x in prop::array::uniform4(-1.0f64..=1.0), w in prop::array::uniform4(-2.0f64..2.0)) {
+        prop_assert!(check1(ACOS, x).is_ok(), "{}", check1(ACOS, x).unwrap_err());
+        prop_assert!(check1(ACOS_CLAMPED, w).is_ok(), "{}", check1(ACOS_CLAMPED, w).unwrap_err());
+    }
+
+    #[test]
+    fn atan2_ranges(y in prop::array::uniform4(-5.0f64..5.0), x in prop::array::uniform4(-5.0f64..5.0)) {
+        prop_assert!(check2(ATAN2, y, x).is_ok(), "{}", check2(ATAN2, y, x).unwrap_err());
+        prop_assert!(check1(ATAN, y).is_ok(), "{}", check1(ATAN, y).unwrap_err());
+    }
+
+    #[test]
+    fn sqrt_floor_ranges(x in prop::array::uniform4(0.0f64..1e6), f in prop::array::uniform4(-1e3f64..1e3)) {
+        prop_assert!(check1(SQRT, x).is_ok(), "{}", check1(SQRT, x).unwrap_err());
+        prop_assert!(check1(FLOOR, f).is_ok(), "{}", check1(FLOOR, f).unwrap_err());
+    }
+}
