@@ -116,6 +116,12 @@ pub(crate) fn scalbn(mut x: f64x4, mut n: f64x4) -> f64x4 {
     let add = splat(969.0);
     let up = n.simd_gt(splat(EXP_MAX));
     let down = n.simd_lt(splat(EXP_MIN));
+    // The common case, all lanes in range: the pre-scaling selects below
+    // would keep every lane as it is, so they are skipped (a branch on all
+    // lanes at once, which changes no lane's result).
+    if !(up | down).any() {
+        return x * pow2(n);
+    }
 
     // n > EXP_MAX: up to two multiplications by 2^1023, then a clamp.
     x = up.select(x * f_exp_max, x);
