@@ -144,6 +144,8 @@ out_of_line! {
     lanes_atan: lanes::atan;
     lanes_sqrt: lanes::sqrt;
     lanes_floor: lanes::floor;
+    lanes_sin: lanes::sin;
+    lanes_cos: lanes::cos;
 }
 
 #[inline(never)]
@@ -184,6 +186,8 @@ fn main() {
     bench1("atan", &ys, libm::atan, lanes_atan);
     bench2("atan2", &ys, &xs, libm::atan2, lanes_atan2);
     bench1("sqrt", &squares, libm::sqrt, lanes_sqrt);
+    bench1("sin", &angles, libm::sin, lanes_sin);
+    bench1("cos", &angles, libm::cos, lanes_cos);
     bench1("floor", &angles, libm::floor, lanes_floor);
     bench2("fmax", &ys, &xs, libm::fmax, lanes_fmax);
 }

@@ -87,14 +87,16 @@
 //! [`exp`], [`log2`], [`acos`] (on an argument clamped with `fmin` / `fmax`,
 //! [`acos_clamped`]), [`sqrt`], [`atan2`] (with [`atan`]), [`floor`] (angle
 //! wrapping in SE(2)), [`fabs`], [`fmax`], [`fmin`]; the seeded projection's
-//! sampling adds [`log`]. `sin` and `cos` (SE(3) rotations, arm kinematics,
-//! Box-Muller sampling) are not ported yet.
+//! sampling adds [`log`] and [`cos`]; SE(3) rotations and arm kinematics add
+//! [`sin`] and [`cos`] (whose lanes with `|x| >= 2^20 pi/2`, beyond the
+//! ported argument reduction, are recomputed with scalar `libm`).
 
 mod basic;
 mod exp;
 mod inv_trig;
 mod log;
 mod support;
+mod trig;
 
 #[cfg(test)]
 mod tests;
@@ -103,4 +105,5 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
+pub use trig::{cos, sin};
 pub use wide::f64x4;

@@ -77,7 +77,29 @@ const FLOOR: Unary = Unary {
     lane: floor,
     scalar: libm::floor,
 };
-const UNARY: [Unary; 9] = [EXP, LOG, LOG2, ACOS, ACOS_CLAMPED, ATAN, SQRT, FABS, FLOOR];
+const SIN: Unary = Unary {
+    name: "sin",
+    lane: sin,
+    scalar: libm::sin,
+};
+const COS: Unary = Unary {
+    name: "cos",
+    lane: cos,
+    scalar: libm::cos,
+};
+const UNARY: [Unary; 11] = [
+    EXP,
+    LOG,
+    LOG2,
+    ACOS,
+    ACOS_CLAMPED,
+    ATAN,
+    SQRT,
+    FABS,
+    FLOOR,
+    SIN,
+    COS,
+];
 
 const ATAN2: Binary = Binary {
     name: "atan2",
@@ -189,8 +211,9 @@ fn hw(h: u32) -> f64 {
     f64::from_bits(u64::from(h) << 32)
 }
 
-/// Special inputs for every function.
-fn specials() -> Vec<f64> {
+/// Special inputs for every function; with `bands`, also a spread of inputs
+/// with each breakpoint's high word.
+fn specials(bands: bool) -> Vec<f64> {
     let mut v = std::vec![
         0.0,
         -0.0,
@@ -254,25 +277,61 @@ fn specials() -> Vec<f64> {
         0x3ff3_0000,
         0x4003_8000,
         0x7fef_ffff,
+        // sin and cos, and their argument reduction.
+        0x3fe9_21fb,
+        0x3fe9_21fc,
+        0x3e50_0000,
+        0x3e46_a09e,
+        0x3ff9_21fb,
+        0x4002_d97c,
+        0x4002_d97d,
+        0x4009_21fb,
+        0x400f_6a7a,
+        0x400f_6a7b,
+        0x4012_d97c,
+        0x4015_fdbc,
+        0x4015_fdbd,
+        0x4019_21fb,
+        0x401c_463b,
+        0x401c_463c,
+        0x4139_21fb,
     ] {
         around(hw(h), &mut v);
+        // The whole band of inputs with this high word, and the next, whose
+        // lanes take one path or the other: a spread of low words.
+        let mut g = SplitMix(u64::from(h));
+        for d in [0, 1] {
+            for _ in 0..if bands { 32 } else { 0 } {
+                let low = g.next() & 0xffff_ffff;
+                let x = f64::from_bits((u64::from(h + d) << 32) | low);
+                v.push(x);
+                v.push(-x);
+            }
+        }
+    }
+    // Near multiples of pi/2, where the reduction cancels, up to and past
+    // the end of the ported reduction (2^20 pi/2).
+    for k in [
+        1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 1e3, 1e5, 1048575.0, 1048576.0, 1048577.0, 1e9,
+    ] {
+        around(k * core::f64::consts::FRAC_PI_2, &mut v);
     }
     v
 }
 
 #[test]
 fn special_inputs_unary() {
-    let xs = specials();
+    let xs = specials(true);
     let mut n = 0;
     for f in UNARY {
         n += check1_all(f, &xs);
     }
-    assert!(n > 9 * 4 * 300, "{n} lane checks");
+    assert!(n > 11 * 4 * 300, "{n} lane checks");
 }
 
 #[test]
 fn special_inputs_binary_cross_product() {
-    let s = specials();
+    let s = specials(false);
     let mut a = Vec::new();
     let mut b = Vec::new();
     for &x in &s {
@@ -292,7 +351,7 @@ fn atan2_ratio_breakpoints() {
     // (where it calls atan(y)), and x or y at the other breakpoints.
     let mut a = Vec::new();
     let mut b = Vec::new();
-    let s = specials();
+    let s = specials(false);
     for &x in &[1.0, -1.0, 3.0, -3.0, 1e-310, -1e-310, 1e200, 7.5e-5] {
         for e in [64, -64, 63, -63, 65, -65, 0] {
             let mut ys = Vec::new();
@@ -362,14 +421,14 @@ type Ranged<'a> = &'a dyn Fn(&mut SplitMix, usize) -> f64;
 const SWEEP: usize = 1 << 22;
 
 /// Four million inputs per function from a fixed-seed generator (about
-/// fifty million lane checks in all). Long in a debug build; run with
+/// sixty million lane checks in all). Long in a debug build; run with
 /// `cargo test --release`.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "long sweep: run with --release")]
 fn deterministic_sweep() {
     let mut g = SplitMix(0x5eed_1a4e_2026_0023);
     let mut checks = 0usize;
-    let cases: [(Unary, Ranged); 9] = [
+    let cases: [(Unary, Ranged); 11] = [
         (EXP, &|g, i| match i % 3 {
             1 => g.uniform(-746.0, 710.0),
             _ => g.log_uniform(-40, 10),
@@ -397,6 +456,14 @@ fn deterministic_sweep() {
             1 => g.uniform(-8.0, 8.0),
             _ => g.log_uniform(-3, 54),
         }),
+        (SIN, &|g, i| match i % 3 {
+            1 => g.uniform(-10.0, 10.0),
+            _ => g.log_uniform(-30, 22),
+        }),
+        (COS, &|g, i| match i % 3 {
+            1 => g.uniform(-10.0, 10.0),
+            _ => g.log_uniform(-30, 22),
+        }),
     ];
     for (f, ranged) in cases {
         let xs = sweep_inputs(&mut g, SWEEP, ranged);
@@ -423,7 +490,7 @@ fn deterministic_sweep() {
         }
         checks += ys.len();
     }
-    assert_eq!(checks, 12 * SWEEP);
+    assert_eq!(checks, 14 * SWEEP);
 }
 
 /// The comparison is able to fail: a kernel that is one ulp off in one lane,
@@ -532,6 +599,14 @@ proptest! {
     fn atan2_ranges(y in prop::array::uniform4(-5.0f64..5.0), x in prop::array::uniform4(-5.0f64..5.0)) {
         prop_assert!(check2(ATAN2, y, x).is_ok(), "{}", check2(ATAN2, y, x).unwrap_err());
         prop_assert!(check1(ATAN, y).is_ok(), "{}", check1(ATAN, y).unwrap_err());
+    }
+
+    #[test]
+    fn sin_cos_ranges(x in prop::array::uniform4(-20.0f64..20.0), w in prop::array::uniform4(-2e6f64..2e6)) {
+        for f in [SIN, COS] {
+            prop_assert!(check1(f, x).is_ok(), "{}", check1(f, x).unwrap_err());
+            prop_assert!(check1(f, w).is_ok(), "{}", check1(f, w).unwrap_err());
+        }
     }
 
     #[test]
