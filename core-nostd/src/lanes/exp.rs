@@ -10,8 +10,8 @@
 
 #![allow(clippy::excessive_precision, clippy::approx_constant)]
 
-use super::support::{SIGN, abs, hi_ge, hi_lt, is_nan, scalbn, splat, splat_bits, trunc_small};
-use wide::{f64x4, u64x4};
+use super::support::{SIGN, abs, bits, hi_ge, hi_lt, is_nan, scalbn, splat_bits, trunc_small};
+use super::vector::Vector;
 
 const LN2HI: f64 = 6.93147180369123816490e-01; /* 0x3fe62e42, 0xfee00000 */
 const LN2LO: f64 = 1.90821492927058770002e-10; /* 0x3dea39ef, 0x35793c76 */
@@ -23,49 +23,49 @@ const P4: f64 = -1.65339022054652515390e-06; /* 0xBEBBBD41, 0xC5D26BF1 */
 const P5: f64 = 4.13813679705723846039e-08; /* 0x3E663769, 0x72BEA4D0 */
 
 /// `e^x` in each lane, bit-identical to `libm::exp`.
-#[inline]
-pub fn exp(x: f64x4) -> f64x4 {
-    let x1p1023 = splat_bits(0x7fe0_0000_0000_0000);
+#[inline(always)]
+pub fn exp<V: Vector>(x: V) -> V {
+    let x1p1023 = splat_bits::<V>(0x7fe0_0000_0000_0000);
     let ax = abs(x);
     let nan = is_nan(x);
-    let sign_bit = x.to_bits() & u64x4::splat(SIGN);
+    let sign_bit = x.to_bits() & bits::<V>(SIGN);
 
     // Special cases, taken only where |x| >= 708.39... (hx >= 0x4086232b).
     let big = hi_ge(ax, 0x4086_232b);
-    let overflow = big & x.simd_gt(splat(709.782712893383973096));
-    let underflow = big & x.simd_lt(splat(-745.13321910194110842));
+    let overflow = big & x.simd_gt(V::splat(709.782712893383973096));
+    let underflow = big & x.simd_lt(V::splat(-745.13321910194110842));
 
     // Argument reduction. hx > 0x3fd62e42 (|x| > 0.5 ln 2).
     let reduce = hi_ge(ax, 0x3fd6_2e43);
     // hx >= 0x3ff0a2b2 (|x| >= 1.5 ln 2): k = (int)(x / ln 2 + copysign(0.5, x)).
     let far = hi_ge(ax, 0x3ff0_a2b2);
-    let half = f64x4::from_bits(sign_bit | u64x4::splat(0.5f64.to_bits()));
+    let half = V::from_bits(sign_bit | bits::<V>(0.5f64.to_bits()));
     // The truncation is exact where the lane uses it (|x| < 746 there);
     // elsewhere the clamp keeps it in the helper's range.
-    let t = (splat(INVLN2) * x + half)
-        .fast_max(splat(-2048.0))
-        .fast_min(splat(2048.0));
+    let t = V::splat(INVLN2) * x + half;
+    let t = t.simd_lt(V::splat(-2048.0)).select(V::splat(-2048.0), t);
+    let t = t.simd_gt(V::splat(2048.0)).select(V::splat(2048.0), t);
     let k_far = trunc_small(t);
     // Otherwise k = 1 - 2 sign.
-    let k_near = f64x4::from_bits(sign_bit | u64x4::splat(1.0f64.to_bits()));
-    let k = far.select(k_far, reduce.select(k_near, splat(0.0)));
+    let k_near = V::from_bits(sign_bit | bits::<V>(1.0f64.to_bits()));
+    let k = far.select(k_far, reduce.select(k_near, V::splat(0.0)));
 
-    let hi = x - k * splat(LN2HI);
-    let lo = k * splat(LN2LO);
+    let hi = x - k * V::splat(LN2HI);
+    let lo = k * V::splat(LN2LO);
     let xr = hi - lo;
 
     let xx = xr * xr;
     let c = xr
-        - xx * (splat(P1)
-            + xx * (splat(P2) + xx * (splat(P3) + xx * (splat(P4) + xx * splat(P5)))));
-    let y = splat(1.0) + (xr * c / (splat(2.0) - c) - lo + hi);
+        - xx * (V::splat(P1)
+            + xx * (V::splat(P2) + xx * (V::splat(P3) + xx * (V::splat(P4) + xx * V::splat(P5)))));
+    let y = V::splat(1.0) + (xr * c / (V::splat(2.0) - c) - lo + hi);
     // scalbn(y, 0) is y * 1: the k == 0 lanes need no separate path.
     let main = scalbn(y, k);
 
     // hx <= 0x3e300000 (|x| <= 2^-28, or so): 1 + x.
     let tiny = hi_lt(ax, 0x3e30_0001);
-    let r = tiny.select(splat(1.0) + x, main);
-    let r = underflow.select(splat(0.0), r);
+    let r = tiny.select(V::splat(1.0) + x, main);
+    let r = underflow.select(V::splat(0.0), r);
     let r = overflow.select(x * x1p1023, r);
     nan.select(x, r)
 }

@@ -9,8 +9,8 @@
 // `0 / (x - x)` is musl's way to make the NaN: kept as written.
 #![allow(clippy::excessive_precision, clippy::approx_constant, clippy::eq_op)]
 
-use super::support::{abs, hi_ge, hi_lt, high_word_f64, is_nan, sign_set, splat, splat_bits};
-use wide::f64x4;
+use super::support::{abs, bits, hi_ge, hi_lt, high_word_f64, is_nan, sign_set, splat_bits};
+use super::vector::Vector;
 
 const PIO2_HI: f64 = 1.57079632679489655800e+00; /* 0x3FF921FB, 0x54442D18 */
 const PIO2_LO: f64 = 6.12323399573676603587e-17; /* 0x3C91A626, 0x33145C07 */
@@ -27,12 +27,14 @@ const QS4: f64 = 7.70381505559019352791e-02; /* 0x3FB3B8C5, 0xB12E9282 */
 
 /// `acos`'s rational approximation `R(z)`.
 #[inline(always)]
-fn r(z: f64x4) -> f64x4 {
+fn r<V: Vector>(z: V) -> V {
     let p = z
-        * (splat(PS0)
-            + z * (splat(PS1)
-                + z * (splat(PS2) + z * (splat(PS3) + z * (splat(PS4) + z * splat(PS5))))));
-    let q = splat(1.0) + z * (splat(QS1) + z * (splat(QS2) + z * (splat(QS3) + z * splat(QS4))));
+        * (V::splat(PS0)
+            + z * (V::splat(PS1)
+                + z * (V::splat(PS2)
+                    + z * (V::splat(PS3) + z * (V::splat(PS4) + z * V::splat(PS5))))));
+    let q = V::splat(1.0)
+        + z * (V::splat(QS1) + z * (V::splat(QS2) + z * (V::splat(QS3) + z * V::splat(QS4))));
     p / q
 }
 
@@ -41,58 +43,58 @@ fn r(z: f64x4) -> f64x4 {
 /// The three interval branches (`|x| < 0.5`, `x <= -0.5`, `x >= 0.5`) each
 /// need one `R(z)`; the lanes' `z` are selected first so that one `R` and one
 /// square root serve all lanes.
-#[inline]
-pub fn acos(x: f64x4) -> f64x4 {
-    let x1p_120f = splat_bits(0x3870_0000_0000_0000);
+#[inline(always)]
+pub fn acos<V: Vector>(x: V) -> V {
+    let x1p_120f = splat_bits::<V>(0x3870_0000_0000_0000);
     let ax = abs(x);
     let neg = sign_set(x);
 
     // |x| < 0.5: z = x * x.
     let small = hi_lt(ax, 0x3fe0_0000);
     // Otherwise z = (1 - |x|) / 2, written as the scalar code writes it.
-    let z_neg = (splat(1.0) + x) * splat(0.5);
-    let z_pos = (splat(1.0) - x) * splat(0.5);
+    let z_neg = (V::splat(1.0) + x) * V::splat(0.5);
+    let z_pos = (V::splat(1.0) - x) * V::splat(0.5);
     let z = small.select(x * x, neg.select(z_neg, z_pos));
     let rz = r(z);
     let s = z.sqrt();
 
     // |x| < 0.5.
-    let r_small = splat(PIO2_HI) - (x - (splat(PIO2_LO) - x * rz));
-    let r_tiny = splat(PIO2_HI) + x1p_120f;
+    let r_small = V::splat(PIO2_HI) - (x - (V::splat(PIO2_LO) - x * rz));
+    let r_tiny = V::splat(PIO2_HI) + x1p_120f;
     // ix <= 0x3c600000.
     let tiny = hi_lt(ax, 0x3c60_0001);
     let r_small = tiny.select(r_tiny, r_small);
 
     // x <= -0.5.
-    let w_neg = rz * s - splat(PIO2_LO);
-    let r_neg = splat(2.0) * (splat(PIO2_HI) - (s + w_neg));
+    let w_neg = rz * s - V::splat(PIO2_LO);
+    let r_neg = V::splat(2.0) * (V::splat(PIO2_HI) - (s + w_neg));
 
     // x >= 0.5: df is s with its low word cleared.
-    let df = f64x4::from_bits(s.to_bits() & wide::u64x4::splat(0xffff_ffff_0000_0000));
+    let df = V::from_bits(s.to_bits() & bits::<V>(0xffff_ffff_0000_0000));
     let c = (z - df * df) / (s + df);
     let w_pos = rz * s + c;
-    let r_pos = splat(2.0) * (df + w_pos);
+    let r_pos = V::splat(2.0) * (df + w_pos);
 
     let main = small.select(r_small, neg.select(r_neg, r_pos));
 
     // |x| >= 1 or NaN: acos(1) = 0, acos(-1) = pi, otherwise NaN as 0 / (x - x).
     let out = hi_ge(ax, 0x3ff0_0000) | is_nan(x);
     let edge = x
-        .simd_eq(splat(1.0))
-        .select(splat(0.0), splat(0.0) / (x - x));
+        .simd_eq(V::splat(1.0))
+        .select(V::splat(0.0), V::splat(0.0) / (x - x));
     let edge = x
-        .simd_eq(splat(-1.0))
-        .select(splat(2.0) * splat(PIO2_HI) + x1p_120f, edge);
+        .simd_eq(V::splat(-1.0))
+        .select(V::splat(2.0) * V::splat(PIO2_HI) + x1p_120f, edge);
     out.select(edge, main)
 }
 
 /// `libm::acos` of `x` clamped to `[-1, 1]` by `libm::fmin(libm::fmax(x,
 /// -1), 1)`: the core's `Real::r_acos`, lane by lane.
-#[inline]
-pub fn acos_clamped(x: f64x4) -> f64x4 {
+#[inline(always)]
+pub fn acos_clamped<V: Vector>(x: V) -> V {
     acos(super::basic::fmin(
-        super::basic::fmax(x, splat(-1.0)),
-        splat(1.0),
+        super::basic::fmax(x, V::splat(-1.0)),
+        V::splat(1.0),
     ))
 }
 
@@ -125,8 +127,8 @@ const AT: [f64; 11] = [
 ];
 
 /// The arc tangent in each lane, bit-identical to `libm::atan`.
-#[inline]
-pub fn atan(x: f64x4) -> f64x4 {
+#[inline(always)]
+pub fn atan<V: Vector>(x: V) -> V {
     let ax = abs(x);
     let neg = sign_set(x);
 
@@ -139,17 +141,17 @@ pub fn atan(x: f64x4) -> f64x4 {
     // id 0: (2|x| - 1) / (2 + |x|); id 1: (|x| - 1) / (|x| + 1);
     // id 2: (|x| - 1.5) / (1 + 1.5|x|); id 3: -1 / |x|. One division.
     let num = lt_0_6875.select(
-        splat(2.0) * ax - splat(1.0),
+        V::splat(2.0) * ax - V::splat(1.0),
         lt_1_1875.select(
-            ax - splat(1.0),
-            lt_2_4375.select(ax - splat(1.5), splat(-1.0)),
+            ax - V::splat(1.0),
+            lt_2_4375.select(ax - V::splat(1.5), V::splat(-1.0)),
         ),
     );
     let den = lt_0_6875.select(
-        splat(2.0) + ax,
+        V::splat(2.0) + ax,
         lt_1_1875.select(
-            ax + splat(1.0),
-            lt_2_4375.select(splat(1.0) + splat(1.5) * ax, ax),
+            ax + V::splat(1.0),
+            lt_2_4375.select(V::splat(1.0) + V::splat(1.5) * ax, ax),
         ),
     );
     // id -1 keeps x itself (with its sign).
@@ -157,7 +159,7 @@ pub fn atan(x: f64x4) -> f64x4 {
 
     let z = xr * xr;
     let w = z * z;
-    let a = |i: usize| splat(AT[i]);
+    let a = |i: usize| V::splat(AT[i]);
     let s1 = z * (a(0) + w * (a(2) + w * (a(4) + w * (a(6) + w * (a(8) + w * a(10))))));
     let s2 = w * (a(1) + w * (a(3) + w * (a(5) + w * (a(7) + w * a(9)))));
 
@@ -165,8 +167,11 @@ pub fn atan(x: f64x4) -> f64x4 {
 
     let gather = |t: &[f64; 4]| {
         lt_0_6875.select(
-            splat(t[0]),
-            lt_1_1875.select(splat(t[1]), lt_2_4375.select(splat(t[2]), splat(t[3]))),
+            V::splat(t[0]),
+            lt_1_1875.select(
+                V::splat(t[1]),
+                lt_2_4375.select(V::splat(t[2]), V::splat(t[3])),
+            ),
         )
     };
     let zr = gather(&ATANHI) - (xr * (s1 + s2) - gather(&ATANLO) - xr);
@@ -177,7 +182,7 @@ pub fn atan(x: f64x4) -> f64x4 {
     // |x| < 2^-27: x.
     let main = hi_lt(ax, 0x3e40_0000).select(x, main);
     // |x| >= 2^66: +-(atanhi[3] + tiny), NaN: x.
-    let huge_z = splat(ATANHI[3]) + splat_bits(0x0380_0000);
+    let huge_z = V::splat(ATANHI[3]) + splat_bits::<V>(0x0380_0000);
     let huge = hi_ge(ax, 0x4410_0000);
     let main = huge.select(neg.select(-huge_z, huge_z), main);
     is_nan(x).select(x, main)
@@ -192,13 +197,13 @@ const PI_LO: f64 = 1.2246467991473531772E-16; /* 0x3CA1A626, 0x33145C07 */
 /// The scalar code calls `atan` either on `y` (when `x == 1`) or on
 /// `|y / x|`; here each lane's argument is selected and one lane-wise `atan`
 /// serves all lanes.
-#[inline]
-pub fn atan2(y: f64x4, x: f64x4) -> f64x4 {
+#[inline(always)]
+pub fn atan2<V: Vector>(y: V, x: V) -> V {
     let ax = abs(x);
     let ay = abs(y);
     let sy = sign_set(y);
     let sx = sign_set(x);
-    let x_is_one = x.simd_eq(splat(1.0));
+    let x_is_one = x.simd_eq(V::splat(1.0));
 
     let atan_arg = x_is_one.select(y, abs(y / x));
     let at = atan(atan_arg);
@@ -207,42 +212,42 @@ pub fn atan2(y: f64x4, x: f64x4) -> f64x4 {
     // |y / x| < 2^-64 (iy + (64 << 20) < ix).
     let ix = high_word_f64(ax);
     let iy = high_word_f64(ay);
-    let offset = splat(f64::from(64u32 << 20));
-    let z = (sx & (iy + offset).simd_lt(ix)).select(splat(0.0), at);
+    let offset = V::splat(f64::from(64u32 << 20));
+    let z = (sx & (iy + offset).simd_lt(ix)).select(V::splat(0.0), at);
     let general = sx.select(
         sy.select(
-            (z - splat(PI_LO)) - splat(PI),
-            splat(PI) - (z - splat(PI_LO)),
+            (z - V::splat(PI_LO)) - V::splat(PI),
+            V::splat(PI) - (z - V::splat(PI_LO)),
         ),
         sy.select(-z, z),
     );
 
-    let half_pi = sy.select(splat(-PI / 2.0), splat(PI / 2.0));
+    let half_pi = sy.select(V::splat(-PI / 2.0), V::splat(PI / 2.0));
     // |y / x| > 2^64 (ix + (64 << 20) < iy) or y infinite: +-pi / 2.
-    let steep = (ix + offset).simd_lt(iy) | ay.simd_eq(splat(f64::INFINITY));
+    let steep = (ix + offset).simd_lt(iy) | ay.simd_eq(V::splat(f64::INFINITY));
     let r = steep.select(half_pi, general);
 
     // x infinite.
     let both_inf = sx.select(
-        sy.select(splat(-3.0 * PI / 4.0), splat(3.0 * PI / 4.0)),
-        sy.select(splat(-PI / 4.0), splat(PI / 4.0)),
+        sy.select(V::splat(-3.0 * PI / 4.0), V::splat(3.0 * PI / 4.0)),
+        sy.select(V::splat(-PI / 4.0), V::splat(PI / 4.0)),
     );
     let x_inf_only = sx.select(
-        sy.select(splat(-PI), splat(PI)),
-        sy.select(splat(-0.0), splat(0.0)),
+        sy.select(V::splat(-PI), V::splat(PI)),
+        sy.select(V::splat(-0.0), V::splat(0.0)),
     );
-    let x_inf = ax.simd_eq(splat(f64::INFINITY));
+    let x_inf = ax.simd_eq(V::splat(f64::INFINITY));
     let r = x_inf.select(
-        ay.simd_eq(splat(f64::INFINITY))
+        ay.simd_eq(V::splat(f64::INFINITY))
             .select(both_inf, x_inf_only),
         r,
     );
 
     // x = 0: +-pi / 2.
-    let r = x.simd_eq(splat(0.0)).select(half_pi, r);
+    let r = x.simd_eq(V::splat(0.0)).select(half_pi, r);
     // y = 0: y itself for x positive, +-pi for x negative.
-    let y_zero = sx.select(sy.select(splat(-PI), splat(PI)), y);
-    let r = y.simd_eq(splat(0.0)).select(y_zero, r);
+    let y_zero = sx.select(sy.select(V::splat(-PI), V::splat(PI)), y);
+    let r = y.simd_eq(V::splat(0.0)).select(y_zero, r);
     // x = 1: atan(y).
     let r = x_is_one.select(at, r);
     // NaN in either: x + y.

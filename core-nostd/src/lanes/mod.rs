@@ -14,7 +14,7 @@
 //! `log2` (entropy and KL divergence) and, for rotations, `atan2`. The
 //! rollouts are independent and do the same work in the same order, so they
 //! map onto SIMD lanes: one rollout per lane, four `f64` lanes in an
-//! [`f64x4`]. A scalar `libm` call per lane would serialise exactly the part
+//! [`f64x4`] or `N` in a [`Lanes<N>`]. A scalar `libm` call per lane would serialise exactly the part
 //! that is expensive; these kernels evaluate four arguments at once.
 //!
 //! # The exactness contract
@@ -79,6 +79,28 @@
 //! the code around it. Code that mixes scalar `libm::sqrt` calls with AVX
 //! lanes should keep the scalar calls out of the AVX regions.
 //!
+//! # One build, the widest vector unit: run-time dispatch
+//!
+//! Every kernel is generic over [`Vector`]: [`f64x4`] (from `wide`) or
+//! [`Lanes<N>`], a plain array of `N` lanes. `wide` fixes its representation
+//! when it is compiled, from `cfg(target_feature)`: in a baseline x86-64
+//! build its `f64x4` is two SSE2 registers even inside a function compiled
+//! with `#[target_feature(enable = "avx2")]` (the inlined code comes out as
+//! 128-bit VEX instructions). [`Lanes<N>`] has no fixed representation: its
+//! lane-by-lane `f64` operations are vectorised for the target features of
+//! the function the kernel is inlined into, so `Lanes<4>` inside an `avx2`
+//! function is 256-bit code and `Lanes<8>` inside an `avx512f` function is
+//! 512-bit code, from one build. The kernels are `#[inline(always)]` for that
+//! reason: a kernel compiled out of line is compiled for the baseline.
+//!
+//! A caller on the host (not this crate, which has no `unsafe`) writes one
+//! function per instruction set, each `#[target_feature(enable = ...)]` and
+//! each calling the same generic projection with its lane type, and picks
+//! one at run time with `is_x86_feature_detected!`; the call into the chosen
+//! function is the one `unsafe` operation. All instantiations give the same
+//! bits: the tests run every kernel as `f64x4`, `Lanes<4>` and `Lanes<8>`
+//! against scalar `libm`.
+//!
 //! # Which functions
 //!
 //! The core's [`Real`](crate::Real) trait routes every transcendental to
@@ -97,6 +119,7 @@ mod inv_trig;
 mod log;
 mod support;
 mod trig;
+mod vector;
 
 #[cfg(test)]
 mod tests;
@@ -106,4 +129,5 @@ pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
 pub use trig::{cos, sin};
+pub use vector::{Bits, LaneBits, Lanes, Vector};
 pub use wide::f64x4;

@@ -12,11 +12,14 @@ fn same(a: f64, b: f64) -> bool {
     (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
 }
 
-/// A lane-wise kernel of one argument and the scalar function it ports.
+/// A lane-wise kernel of one argument, instantiated for `f64x4` and for
+/// array lanes of 4 and 8, and the scalar function it ports.
 #[derive(Clone, Copy)]
 struct Unary {
     name: &'static str,
     lane: fn(f64x4) -> f64x4,
+    arr4: fn(Lanes<4>) -> Lanes<4>,
+    arr8: fn(Lanes<8>) -> Lanes<8>,
     scalar: fn(f64) -> f64,
 }
 
@@ -25,68 +28,80 @@ struct Unary {
 struct Binary {
     name: &'static str,
     lane: fn(f64x4, f64x4) -> f64x4,
+    arr4: fn(Lanes<4>, Lanes<4>) -> Lanes<4>,
+    arr8: fn(Lanes<8>, Lanes<8>) -> Lanes<8>,
     scalar: fn(f64, f64) -> f64,
+}
+
+/// The lanes of every instantiation of `f` on `xs` (the 8-lane one on `xs`
+/// followed by `xs` reversed).
+fn unary_results(f: Unary, xs: [f64; 4]) -> [[f64; 4]; 4] {
+    let a8 = (f.arr8)(Lanes([
+        xs[0], xs[1], xs[2], xs[3], xs[3], xs[2], xs[1], xs[0],
+    ]))
+    .0;
+    [
+        (f.lane)(f64x4::new(xs)).to_array(),
+        (f.arr4)(Lanes(xs)).0,
+        [a8[0], a8[1], a8[2], a8[3]],
+        [a8[7], a8[6], a8[5], a8[4]],
+    ]
+}
+
+/// [`unary_results`] for two arguments.
+fn binary_results(f: Binary, a: [f64; 4], b: [f64; 4]) -> [[f64; 4]; 4] {
+    let r = |x: [f64; 4]| [x[0], x[1], x[2], x[3], x[3], x[2], x[1], x[0]];
+    let a8 = (f.arr8)(Lanes(r(a)), Lanes(r(b))).0;
+    [
+        (f.lane)(f64x4::new(a), f64x4::new(b)).to_array(),
+        (f.arr4)(Lanes(a), Lanes(b)).0,
+        [a8[0], a8[1], a8[2], a8[3]],
+        [a8[7], a8[6], a8[5], a8[4]],
+    ]
+}
+
+/// The names of the instantiations in [`unary_results`]' order.
+const INSTANCES: [&str; 4] = ["f64x4", "Lanes<4>", "Lanes<8> low", "Lanes<8> high"];
+
+macro_rules! unary {
+    ($name:literal, $f:path, $scalar:path) => {
+        Unary {
+            name: $name,
+            lane: $f,
+            arr4: $f,
+            arr8: $f,
+            scalar: $scalar,
+        }
+    };
+}
+
+macro_rules! binary {
+    ($name:literal, $f:path, $scalar:path) => {
+        Binary {
+            name: $name,
+            lane: $f,
+            arr4: $f,
+            arr8: $f,
+            scalar: $scalar,
+        }
+    };
 }
 
 fn scalar_acos_clamped(x: f64) -> f64 {
     libm::acos(libm::fmin(libm::fmax(x, -1.0), 1.0))
 }
 
-const EXP: Unary = Unary {
-    name: "exp",
-    lane: exp,
-    scalar: libm::exp,
-};
-const LOG: Unary = Unary {
-    name: "log",
-    lane: log,
-    scalar: libm::log,
-};
-const LOG2: Unary = Unary {
-    name: "log2",
-    lane: log2,
-    scalar: libm::log2,
-};
-const ACOS: Unary = Unary {
-    name: "acos",
-    lane: acos,
-    scalar: libm::acos,
-};
-const ACOS_CLAMPED: Unary = Unary {
-    name: "acos_clamped",
-    lane: acos_clamped,
-    scalar: scalar_acos_clamped,
-};
-const ATAN: Unary = Unary {
-    name: "atan",
-    lane: atan,
-    scalar: libm::atan,
-};
-const SQRT: Unary = Unary {
-    name: "sqrt",
-    lane: sqrt,
-    scalar: libm::sqrt,
-};
-const FABS: Unary = Unary {
-    name: "fabs",
-    lane: fabs,
-    scalar: libm::fabs,
-};
-const FLOOR: Unary = Unary {
-    name: "floor",
-    lane: floor,
-    scalar: libm::floor,
-};
-const SIN: Unary = Unary {
-    name: "sin",
-    lane: sin,
-    scalar: libm::sin,
-};
-const COS: Unary = Unary {
-    name: "cos",
-    lane: cos,
-    scalar: libm::cos,
-};
+const EXP: Unary = unary!("exp", exp, libm::exp);
+const LOG: Unary = unary!("log", log, libm::log);
+const LOG2: Unary = unary!("log2", log2, libm::log2);
+const ACOS: Unary = unary!("acos", acos, libm::acos);
+const ACOS_CLAMPED: Unary = unary!("acos_clamped", acos_clamped, scalar_acos_clamped);
+const ATAN: Unary = unary!("atan", atan, libm::atan);
+const SQRT: Unary = unary!("sqrt", sqrt, libm::sqrt);
+const FABS: Unary = unary!("fabs", fabs, libm::fabs);
+const FLOOR: Unary = unary!("floor", floor, libm::floor);
+const SIN: Unary = unary!("sin", sin, libm::sin);
+const COS: Unary = unary!("cos", cos, libm::cos);
 const UNARY: [Unary; 11] = [
     EXP,
     LOG,
@@ -101,40 +116,30 @@ const UNARY: [Unary; 11] = [
     COS,
 ];
 
-const ATAN2: Binary = Binary {
-    name: "atan2",
-    lane: atan2,
-    scalar: libm::atan2,
-};
-const FMAX: Binary = Binary {
-    name: "fmax",
-    lane: fmax,
-    scalar: libm::fmax,
-};
-const FMIN: Binary = Binary {
-    name: "fmin",
-    lane: fmin,
-    scalar: libm::fmin,
-};
+const ATAN2: Binary = binary!("atan2", atan2, libm::atan2);
+const FMAX: Binary = binary!("fmax", fmax, libm::fmax);
+const FMIN: Binary = binary!("fmin", fmin, libm::fmin);
 const BINARY: [Binary; 3] = [ATAN2, FMAX, FMIN];
 
 /// The first lane where `f.lane` and `f.scalar` disagree on `xs`.
 fn check1(f: Unary, xs: [f64; 4]) -> Result<(), String> {
-    let got = (f.lane)(f64x4::new(xs)).to_array();
-    for i in 0..4 {
-        let want = (f.scalar)(xs[i]);
-        if !same(got[i], want) {
-            return Err(std::format!(
-                "{}({:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
-                f.name,
-                xs[i],
-                xs[i].to_bits(),
-                i,
-                got[i],
-                got[i].to_bits(),
-                want,
-                want.to_bits()
-            ));
+    for (got, inst) in unary_results(f, xs).iter().zip(INSTANCES) {
+        for i in 0..4 {
+            let want = (f.scalar)(xs[i]);
+            if !same(got[i], want) {
+                return Err(std::format!(
+                    "{} {}({:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
+                    inst,
+                    f.name,
+                    xs[i],
+                    xs[i].to_bits(),
+                    i,
+                    got[i],
+                    got[i].to_bits(),
+                    want,
+                    want.to_bits()
+                ));
+            }
         }
     }
     Ok(())
@@ -142,23 +147,25 @@ fn check1(f: Unary, xs: [f64; 4]) -> Result<(), String> {
 
 /// The first lane where `f.lane` and `f.scalar` disagree on `(a, b)`.
 fn check2(f: Binary, a: [f64; 4], b: [f64; 4]) -> Result<(), String> {
-    let got = (f.lane)(f64x4::new(a), f64x4::new(b)).to_array();
-    for i in 0..4 {
-        let want = (f.scalar)(a[i], b[i]);
-        if !same(got[i], want) {
-            return Err(std::format!(
-                "{}({:e} = {:#018x}, {:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
-                f.name,
-                a[i],
-                a[i].to_bits(),
-                b[i],
-                b[i].to_bits(),
-                i,
-                got[i],
-                got[i].to_bits(),
-                want,
-                want.to_bits()
-            ));
+    for (got, inst) in binary_results(f, a, b).iter().zip(INSTANCES) {
+        for i in 0..4 {
+            let want = (f.scalar)(a[i], b[i]);
+            if !same(got[i], want) {
+                return Err(std::format!(
+                    "{} {}({:e} = {:#018x}, {:e} = {:#018x}) lane {}: got {:e} ({:#018x}), libm {:e} ({:#018x})",
+                    inst,
+                    f.name,
+                    a[i],
+                    a[i].to_bits(),
+                    b[i],
+                    b[i].to_bits(),
+                    i,
+                    got[i],
+                    got[i].to_bits(),
+                    want,
+                    want.to_bits()
+                ));
+            }
         }
     }
     Ok(())
@@ -498,38 +505,25 @@ fn deterministic_sweep() {
 /// caught; a NaN of another payload is not a failure.
 #[test]
 fn comparison_catches_one_ulp() {
-    fn exp_one_ulp_off(x: f64x4) -> f64x4 {
-        let mut a = exp(x).to_array();
-        a[2] = f64::from_bits(a[2].to_bits() + 1);
-        f64x4::new(a)
+    fn exp_one_ulp_off<V: Vector>(x: V) -> V {
+        let e = exp(x);
+        e.with_lane(2, f64::from_bits(e.lane(2).to_bits() + 1))
     }
-    let bad = Unary {
-        name: "exp+1ulp",
-        lane: exp_one_ulp_off,
-        scalar: libm::exp,
-    };
+    let bad = unary!("exp+1ulp", exp_one_ulp_off, libm::exp);
     let e = check1(bad, [0.1, 0.2, 0.3, 0.4]).unwrap_err();
     assert!(e.contains("lane 2"), "{e}");
     assert!(check1(EXP, [0.1, 0.2, 0.3, 0.4]).is_ok());
 
-    fn neg_zero(x: f64x4) -> f64x4 {
+    fn neg_zero<V: Vector>(x: V) -> V {
         -fabs(x)
     }
-    let bad = Unary {
-        name: "-fabs",
-        lane: neg_zero,
-        scalar: libm::fabs,
-    };
+    let bad = unary!("-fabs", neg_zero, libm::fabs);
     assert!(check1(bad, [0.0; 4]).is_err());
 
-    fn not_nan(x: f64x4) -> f64x4 {
+    fn not_nan<V: Vector>(x: V) -> V {
         fabs(x)
     }
-    let bad = Unary {
-        name: "fabs as sqrt",
-        lane: not_nan,
-        scalar: libm::sqrt,
-    };
+    let bad = unary!("fabs as sqrt", not_nan, libm::sqrt);
     assert!(check1(bad, [-4.0, 4.0, 1.0, 0.0]).is_err());
 
     assert!(same(f64::NAN, -f64::from_bits(0x7ff0_0000_0000_0001)));

@@ -13,8 +13,8 @@
 
 #![allow(clippy::excessive_precision, clippy::approx_constant, clippy::eq_op)]
 
-use super::support::{abs, hi_ge, hi_lt, is_nan, sign_set, small_u64_to_f64, splat};
-use wide::{f64x4, u64x4};
+use super::support::{abs, bits, hi_ge, hi_lt, is_nan, sign_set, small_u64_to_f64};
+use super::vector::{Bits, Vector};
 
 const TO_INT: f64 = 1.5 / 2.2204460492503131e-16;
 const INV_PIO2: f64 = 6.36619772367581382433e-01; /* 0x3FE45F30, 0x6DC9C883 */
@@ -41,43 +41,43 @@ const C6: f64 = -1.13596475577881948265e-11; /* 0xBDA8FAE9, 0xBE8838D4 */
 
 /// The high word of `|x|` equals `h` (for non-NaN `x`).
 #[inline(always)]
-fn hi_eq(ax: f64x4, h: u32) -> f64x4 {
+fn hi_eq<V: Vector>(ax: V, h: u32) -> V {
     hi_ge(ax, h) & hi_lt(ax, h + 1)
 }
 
 /// The biased exponent field of `x`, as an `f64`.
 #[inline(always)]
-fn exponent(x: f64x4) -> f64x4 {
-    small_u64_to_f64(x.to_bits().unbounded_shr_scalar(52) & u64x4::splat(0x7ff))
+fn exponent<V: Vector>(x: V) -> V {
+    small_u64_to_f64(x.to_bits().unbounded_shr_scalar(52) & bits::<V>(0x7ff))
 }
 
 /// `rem_pio2` for `pi/4 < |x| < 2^20 pi/2`: `(n mod 4, y0, y1)`, with
 /// `n mod 4` as an `f64` in `{0, 1, 2, 3}`. Other lanes get values that the
 /// callers select away.
 #[inline(always)]
-fn rem_pio2(x: f64x4, ax: f64x4) -> (f64x4, f64x4, f64x4) {
+fn rem_pio2<V: Vector>(x: V, ax: V) -> (V, V, V) {
     let neg = sign_set(x);
 
     // The medium case: n = rint(x / (pi/2)), then one to three rounds.
-    let tmp = x * splat(INV_PIO2) + splat(TO_INT);
-    let f_n = tmp - splat(TO_INT);
+    let tmp = x * V::splat(INV_PIO2) + V::splat(TO_INT);
+    let f_n = tmp - V::splat(TO_INT);
     // tmp = 1.5 * 2^52 + n: its low mantissa bits are n in two's complement.
-    let q_medium = small_u64_to_f64(tmp.to_bits() & u64x4::splat(3));
-    let r1 = x - f_n * splat(PIO2_1);
-    let w1 = f_n * splat(PIO2_1T);
+    let q_medium = small_u64_to_f64(tmp.to_bits() & bits::<V>(3));
+    let r1 = x - f_n * V::splat(PIO2_1);
+    let w1 = f_n * V::splat(PIO2_1T);
     let y0_1 = r1 - w1;
     let ex = exponent(ax);
-    let second = (ex - exponent(y0_1)).simd_gt(splat(16.0));
+    let second = (ex - exponent(y0_1)).simd_gt(V::splat(16.0));
     let t = r1;
-    let w = f_n * splat(PIO2_2);
+    let w = f_n * V::splat(PIO2_2);
     let r2 = t - w;
-    let w2 = f_n * splat(PIO2_2T) - ((t - r2) - w);
+    let w2 = f_n * V::splat(PIO2_2T) - ((t - r2) - w);
     let y0_2 = r2 - w2;
-    let third = second & (ex - exponent(y0_2)).simd_gt(splat(49.0));
+    let third = second & (ex - exponent(y0_2)).simd_gt(V::splat(49.0));
     let t = r2;
-    let w = f_n * splat(PIO2_3);
+    let w = f_n * V::splat(PIO2_3);
     let r3 = t - w;
-    let w3 = f_n * splat(PIO2_3T) - ((t - r3) - w);
+    let w3 = f_n * V::splat(PIO2_3T) - ((t - r3) - w);
     let y0_3 = r3 - w3;
     let r = third.select(r3, second.select(r2, r1));
     let w = third.select(w3, second.select(w2, w1));
@@ -88,21 +88,21 @@ fn rem_pio2(x: f64x4, ax: f64x4) -> (f64x4, f64x4, f64x4) {
     // k = 1, 2, 3, 4 by the high word, with x's sign. `x + k*PIO2_1` is
     // `x - (-k)*PIO2_1` exactly, so one signed constant serves both signs.
     let k = hi_lt(ax, 0x4002_d97d).select(
-        splat(1.0),
+        V::splat(1.0),
         hi_lt(ax, 0x400f_6a7b).select(
-            splat(2.0),
-            hi_lt(ax, 0x4015_fdbd).select(splat(3.0), splat(4.0)),
+            V::splat(2.0),
+            hi_lt(ax, 0x4015_fdbd).select(V::splat(3.0), V::splat(4.0)),
         ),
     );
     let s = neg.select(-k, k);
-    let c1 = s * splat(PIO2_1);
-    let c1t = s * splat(PIO2_1T);
+    let c1 = s * V::splat(PIO2_1);
+    let c1t = s * V::splat(PIO2_1T);
     let z = x - c1;
     let y0_k = z - c1t;
     let y1_k = (z - y0_k) - c1t;
     // n = s, so n mod 4 is s + 4 for negative s, and 0 for +-4.
-    let q_k = neg.select(s + splat(4.0), s);
-    let q_k = q_k.simd_eq(splat(4.0)).select(splat(0.0), q_k);
+    let q_k = neg.select(s + V::splat(4.0), s);
+    let q_k = q_k.simd_eq(V::splat(4.0)).select(V::splat(0.0), q_k);
 
     // |x| ~= pi/2, 2pi/2, 3pi/2, 4pi/2 (cancellation): the medium case.
     let cancel = hi_eq(ax, 0x3ff9_21fb)
@@ -119,90 +119,90 @@ fn rem_pio2(x: f64x4, ax: f64x4) -> (f64x4, f64x4, f64x4) {
 
 /// `k_sin(x, y, 1)`, `k_sin(x, 0, 0)` and `k_cos(x, y)`, sharing `z`.
 #[inline(always)]
-fn kernels(x: f64x4, y: f64x4) -> (f64x4, f64x4, f64x4) {
+fn kernels<V: Vector>(x: V, y: V) -> (V, V, V) {
     let z = x * x;
     let w = z * z;
-    let r = splat(S2) + z * (splat(S3) + z * splat(S4)) + z * w * (splat(S5) + z * splat(S6));
+    let r = V::splat(S2)
+        + z * (V::splat(S3) + z * V::splat(S4))
+        + z * w * (V::splat(S5) + z * V::splat(S6));
     let v = z * x;
-    let sin0 = x + v * (splat(S1) + z * r);
-    let sin1 = x - ((z * (splat(0.5) * y - v * r) - y) - v * splat(S1));
+    let sin0 = x + v * (V::splat(S1) + z * r);
+    let sin1 = x - ((z * (V::splat(0.5) * y - v * r) - y) - v * V::splat(S1));
 
-    let rc = z * (splat(C1) + z * (splat(C2) + z * splat(C3)))
-        + w * w * (splat(C4) + z * (splat(C5) + z * splat(C6)));
-    let hz = splat(0.5) * z;
-    let wc = splat(1.0) - hz;
-    let cos = wc + (((splat(1.0) - wc) - hz) + (z * rc - x * y));
+    let rc = z * (V::splat(C1) + z * (V::splat(C2) + z * V::splat(C3)))
+        + w * w * (V::splat(C4) + z * (V::splat(C5) + z * V::splat(C6)));
+    let hz = V::splat(0.5) * z;
+    let wc = V::splat(1.0) - hz;
+    let cos = wc + (((V::splat(1.0) - wc) - hz) + (z * rc - x * y));
     (sin1, sin0, cos)
 }
 
 /// Recomputes the lanes of `out` selected by `large` with the scalar
 /// function: the arguments beyond the ported reduction.
 #[inline(always)]
-fn scalar_lanes(x: f64x4, large: f64x4, out: f64x4, f: fn(f64) -> f64) -> f64x4 {
+fn scalar_lanes<V: Vector>(x: V, large: V, out: V, f: fn(f64) -> f64) -> V {
     if !large.any() {
         return out;
     }
-    let xs = x.to_array();
-    let m = large.to_bitmask();
-    let mut o = out.to_array();
-    for i in 0..4 {
-        if m & (1 << i) != 0 {
-            o[i] = f(xs[i]);
+    let mut o = out;
+    for i in 0..V::LANES {
+        if large.lane(i).to_bits() != 0 {
+            o = o.with_lane(i, f(x.lane(i)));
         }
     }
-    f64x4::new(o)
+    o
 }
 
 /// The sine in each lane, bit-identical to `libm::sin`.
-#[inline]
-pub fn sin(x: f64x4) -> f64x4 {
+#[inline(always)]
+pub fn sin<V: Vector>(x: V) -> V {
     let ax = abs(x);
     // ix <= 0x3fe921fb: |x| ~<= pi/4, no reduction (y = 0, k_sin's iy = 0).
     let small = hi_lt(ax, 0x3fe9_21fc);
     let (q, y0, y1) = rem_pio2(x, ax);
     let y0 = small.select(x, y0);
-    let y1 = small.select(splat(0.0), y1);
+    let y1 = small.select(V::splat(0.0), y1);
     let (ks1, ks0, kc) = kernels(y0, y1);
 
-    let reduced = q.simd_eq(splat(0.0)).select(
+    let reduced = q.simd_eq(V::splat(0.0)).select(
         ks1,
-        q.simd_eq(splat(1.0))
-            .select(kc, q.simd_eq(splat(2.0)).select(-ks1, -kc)),
+        q.simd_eq(V::splat(1.0))
+            .select(kc, q.simd_eq(V::splat(2.0)).select(-ks1, -kc)),
     );
     // ix < 0x3e500000: x itself.
     let near = hi_lt(ax, 0x3e50_0000).select(x, ks0);
     let out = small.select(near, reduced);
     // Infinities and NaN: x - x.
-    let out = (is_nan(x) | ax.simd_eq(splat(f64::INFINITY))).select(x - x, out);
+    let out = (is_nan(x) | ax.simd_eq(V::splat(f64::INFINITY))).select(x - x, out);
     scalar_lanes(x, large_lanes(ax), out, libm::sin)
 }
 
 /// The cosine in each lane, bit-identical to `libm::cos`.
-#[inline]
-pub fn cos(x: f64x4) -> f64x4 {
+#[inline(always)]
+pub fn cos<V: Vector>(x: V) -> V {
     let ax = abs(x);
     let small = hi_lt(ax, 0x3fe9_21fc);
     let (q, y0, y1) = rem_pio2(x, ax);
     let y0 = small.select(x, y0);
-    let y1 = small.select(splat(0.0), y1);
+    let y1 = small.select(V::splat(0.0), y1);
     let (ks1, _, kc) = kernels(y0, y1);
 
-    let reduced = q.simd_eq(splat(0.0)).select(
+    let reduced = q.simd_eq(V::splat(0.0)).select(
         kc,
-        q.simd_eq(splat(1.0))
-            .select(-ks1, q.simd_eq(splat(2.0)).select(-kc, ks1)),
+        q.simd_eq(V::splat(1.0))
+            .select(-ks1, q.simd_eq(V::splat(2.0)).select(-kc, ks1)),
     );
     // ix < 0x3e46a09e (|x| < 2^-27 sqrt 2): 1, as `x as i32 == 0` always
     // holds there.
-    let near = hi_lt(ax, 0x3e46_a09e).select(splat(1.0), kc);
+    let near = hi_lt(ax, 0x3e46_a09e).select(V::splat(1.0), kc);
     let out = small.select(near, reduced);
-    let out = (is_nan(x) | ax.simd_eq(splat(f64::INFINITY))).select(x - x, out);
+    let out = (is_nan(x) | ax.simd_eq(V::splat(f64::INFINITY))).select(x - x, out);
     scalar_lanes(x, large_lanes(ax), out, libm::cos)
 }
 
 /// Finite lanes with `|x| >= 2^20 pi/2` (ix >= 0x413921fb), which need
 /// `rem_pio2_large`.
 #[inline(always)]
-fn large_lanes(ax: f64x4) -> f64x4 {
-    hi_ge(ax, 0x4139_21fb) & ax.simd_lt(splat(f64::INFINITY))
+fn large_lanes<V: Vector>(ax: V) -> V {
+    hi_ge(ax, 0x4139_21fb) & ax.simd_lt(V::splat(f64::INFINITY))
 }
