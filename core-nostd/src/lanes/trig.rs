@@ -68,20 +68,32 @@ fn rem_pio2<V: Vector>(x: V, ax: V) -> (V, V, V) {
     let y0_1 = r1 - w1;
     let ex = exponent(ax);
     let second = (ex - exponent(y0_1)).simd_gt(V::splat(16.0));
-    let t = r1;
-    let w = f_n * V::splat(PIO2_2);
-    let r2 = t - w;
-    let w2 = f_n * V::splat(PIO2_2T) - ((t - r2) - w);
-    let y0_2 = r2 - w2;
-    let third = second & (ex - exponent(y0_2)).simd_gt(V::splat(49.0));
-    let t = r2;
-    let w = f_n * V::splat(PIO2_3);
-    let r3 = t - w;
-    let w3 = f_n * V::splat(PIO2_3T) - ((t - r3) - w);
-    let y0_3 = r3 - w3;
-    let r = third.select(r3, second.select(r2, r1));
-    let w = third.select(w3, second.select(w2, w1));
-    let y0_medium = third.select(y0_3, second.select(y0_2, y0_1));
+    let (mut r, mut w, mut y0_medium) = (r1, w1, y0_1);
+    // The second and third rounds are computed only when some lane needs
+    // them (a branch on all lanes at once: where no lane needs a round, its
+    // selects would keep every lane as it is).
+    if second.any() {
+        let t = r1;
+        let wa = f_n * V::splat(PIO2_2);
+        let r2 = t - wa;
+        let w2 = f_n * V::splat(PIO2_2T) - ((t - r2) - wa);
+        let y0_2 = r2 - w2;
+        let third = second & (ex - exponent(y0_2)).simd_gt(V::splat(49.0));
+        let (mut r_, mut w_, mut y0_) = (r2, w2, y0_2);
+        if third.any() {
+            let t = r2;
+            let wb = f_n * V::splat(PIO2_3);
+            let r3 = t - wb;
+            let w3 = f_n * V::splat(PIO2_3T) - ((t - r3) - wb);
+            let y0_3 = r3 - w3;
+            r_ = third.select(r3, r2);
+            w_ = third.select(w3, w2);
+            y0_ = third.select(y0_3, y0_2);
+        }
+        r = second.select(r_, r1);
+        w = second.select(w_, w1);
+        y0_medium = second.select(y0_, y0_1);
+    }
     let y1_medium = (r - y0_medium) - w;
 
     // |x| ~<= 9pi/4 away from the cancellations: x - k pi/2 in two parts,
@@ -115,6 +127,16 @@ fn rem_pio2<V: Vector>(x: V, ax: V) -> (V, V, V) {
         by_k.select(y0_k, y0_medium),
         by_k.select(y1_k, y1_medium),
     )
+}
+
+/// [`rem_pio2`] unless every lane is `small` (|x| ~<= pi/4, no reduction).
+#[inline(always)]
+fn reduce<V: Vector>(x: V, ax: V, small: V) -> (V, V, V) {
+    if (!small).any() {
+        rem_pio2(x, ax)
+    } else {
+        (V::splat(0.0), x, V::splat(0.0))
+    }
 }
 
 /// `k_sin(x, y, 1)`, `k_sin(x, 0, 0)` and `k_cos(x, y)`, sharing `z`.
@@ -159,7 +181,7 @@ pub fn sin<V: Vector>(x: V) -> V {
     let ax = abs(x);
     // ix <= 0x3fe921fb: |x| ~<= pi/4, no reduction (y = 0, k_sin's iy = 0).
     let small = hi_lt(ax, 0x3fe9_21fc);
-    let (q, y0, y1) = rem_pio2(x, ax);
+    let (q, y0, y1) = reduce(x, ax, small);
     let y0 = small.select(x, y0);
     let y1 = small.select(V::splat(0.0), y1);
     let (ks1, ks0, kc) = kernels(y0, y1);
@@ -182,7 +204,7 @@ pub fn sin<V: Vector>(x: V) -> V {
 pub fn cos<V: Vector>(x: V) -> V {
     let ax = abs(x);
     let small = hi_lt(ax, 0x3fe9_21fc);
-    let (q, y0, y1) = rem_pio2(x, ax);
+    let (q, y0, y1) = reduce(x, ax, small);
     let y0 = small.select(x, y0);
     let y1 = small.select(V::splat(0.0), y1);
     let (ks1, _, kc) = kernels(y0, y1);
