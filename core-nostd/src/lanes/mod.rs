@@ -112,11 +112,17 @@
 //! sampling adds [`log`] and [`cos`]; SE(3) rotations and arm kinematics add
 //! [`sin`] and [`cos`] (whose lanes with `|x| >= 2^20 pi/2`, beyond the
 //! ported argument reduction, are recomputed with scalar `libm`).
+//!
+//! The `f32` instantiation (the firmware's) calls the `f32` functions; of
+//! those, [`expf`], [`logf`], [`log2f`] and [`sqrtf`] are ported, on
+//! [`f32x8`] only (not generic); `acosf`, `atan2f`, `sinf` and `cosf` are
+//! not.
 
 mod basic;
 mod exp;
 mod inv_trig;
 mod log;
+mod single;
 mod support;
 mod trig;
 mod vector;
@@ -128,6 +134,7 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
+pub use single::{expf, log2f, logf, sqrtf};
 pub use trig::{cos, sin};
 pub use vector::{Bits, LaneBits, Lanes, Vector};
-pub use wide::f64x4;
+pub use wide::{f32x8, f64x4};

@@ -609,3 +609,190 @@ proptest! {
         prop_assert!(check1(FLOOR, f).is_ok(), "{}", check1(FLOOR, f).unwrap_err());
     }
 }
+
+/// Same bits, or both NaN (`f32`).
+fn same32(a: f32, b: f32) -> bool {
+    (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
+}
+
+/// An `f32x8` kernel and the scalar function it ports.
+#[derive(Clone, Copy)]
+struct Unary32 {
+    name: &'static str,
+    lane: fn(f32x8) -> f32x8,
+    scalar: fn(f32) -> f32,
+}
+
+const EXPF: Unary32 = Unary32 {
+    name: "expf",
+    lane: expf,
+    scalar: libm::expf,
+};
+const LOGF: Unary32 = Unary32 {
+    name: "logf",
+    lane: logf,
+    scalar: libm::logf,
+};
+const LOG2F: Unary32 = Unary32 {
+    name: "log2f",
+    lane: log2f,
+    scalar: libm::log2f,
+};
+const SQRTF: Unary32 = Unary32 {
+    name: "sqrtf",
+    lane: sqrtf,
+    scalar: libm::sqrtf,
+};
+const UNARY32: [Unary32; 4] = [EXPF, LOGF, LOG2F, SQRTF];
+
+fn check32(f: Unary32, xs: [f32; 8]) -> Result<(), String> {
+    let got = (f.lane)(f32x8::new(xs)).to_array();
+    for i in 0..8 {
+        let want = (f.scalar)(xs[i]);
+        if !same32(got[i], want) {
+            return Err(std::format!(
+                "{}({:e} = {:#010x}) lane {}: got {:e} ({:#010x}), libm {:e} ({:#010x})",
+                f.name,
+                xs[i],
+                xs[i].to_bits(),
+                i,
+                got[i],
+                got[i].to_bits(),
+                want,
+                want.to_bits()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Special `f32` inputs: the usual values, and each breakpoint of `expf`,
+/// `logf` and `log2f` with its neighbours and a spread of nearby inputs.
+fn specials32() -> Vec<f32> {
+    let mut v = std::vec![
+        0.0,
+        -0.0,
+        f32::from_bits(1),
+        -f32::from_bits(1),
+        f32::from_bits(0x007f_ffff),
+        f32::MIN_POSITIVE,
+        1.0,
+        -1.0,
+        0.5,
+        2.0,
+        f32::MAX,
+        -f32::MAX,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -f32::NAN,
+        f32::from_bits(0x7f80_0001),
+        88.72284,
+        -103.97208,
+        -87.33655,
+    ];
+    let mut g = SplitMix(32);
+    for b in [
+        0x42ae_ac50u32,
+        0x42b1_7218,
+        0x42cf_f1b5,
+        0x3eb1_7218,
+        0x3eb1_7219,
+        0x3f85_1592,
+        0x3f85_1593,
+        0x3900_0000,
+        0x3900_0001,
+        0x0080_0000,
+        0x3f80_0000,
+        0x3f35_04f3,
+        0x7f7f_ffff,
+    ] {
+        for d in 0..=3u32 {
+            for x in [f32::from_bits(b + d), f32::from_bits(b - d)] {
+                v.push(x);
+                v.push(-x);
+            }
+        }
+        for _ in 0..32 {
+            let x = f32::from_bits(
+                b.wrapping_add((g.next() as u32) & 0xffff)
+                    .wrapping_sub(0x8000),
+            );
+            v.push(x);
+            v.push(-x);
+        }
+    }
+    v
+}
+
+#[test]
+fn special_inputs_f32() {
+    let xs = specials32();
+    let n = xs.len();
+    for f in UNARY32 {
+        for i in 0..n {
+            let v: [f32; 8] = core::array::from_fn(|d| xs[(i + d) % n]);
+            if let Err(e) = check32(f, v) {
+                panic!("{e}");
+            }
+        }
+    }
+}
+
+/// Four million inputs per `f32` function: a third random bit patterns, the
+/// rest in each function's range.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "long sweep: run with --release")]
+fn deterministic_sweep_f32() {
+    let mut g = SplitMix(0xf32_5eed);
+    for f in UNARY32 {
+        for c in 0..SWEEP / 8 {
+            let v: [f32; 8] = core::array::from_fn(|i| match (c * 8 + i) % 3 {
+                0 => f32::from_bits(g.next() as u32),
+                1 if f.name == "expf" => g.uniform(-105.0, 89.0) as f32,
+                1 => g.uniform(0.0, 2.0) as f32,
+                _ => g.log_uniform(-126, 127) as f32,
+            });
+            if let Err(e) = check32(f, v) {
+                panic!("{e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn comparison_catches_one_ulp_f32() {
+    fn off(x: f32x8) -> f32x8 {
+        let mut a = expf(x).to_array();
+        a[5] = f32::from_bits(a[5].to_bits() + 1);
+        f32x8::new(a)
+    }
+    let bad = Unary32 {
+        name: "expf+1ulp",
+        lane: off,
+        scalar: libm::expf,
+    };
+    let xs = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
+    assert!(check32(bad, xs).unwrap_err().contains("lane 5"));
+    assert!(check32(EXPF, xs).is_ok());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4096))]
+
+    #[test]
+    fn random_bits_f32(b in prop::array::uniform8(any::<u32>())) {
+        let xs = b.map(f32::from_bits);
+        for f in UNARY32 {
+            prop_assert!(check32(f, xs).is_ok(), "{}", check32(f, xs).unwrap_err());
+        }
+    }
+
+    #[test]
+    fn ranges_f32(e in prop::array::uniform8(-105.0f32..89.0), p in prop::array::uniform8(0.0f32..2.0)) {
+        prop_assert!(check32(EXPF, e).is_ok(), "{}", check32(EXPF, e).unwrap_err());
+        for f in [LOGF, LOG2F, SQRTF] {
+            prop_assert!(check32(f, p).is_ok(), "{}", check32(f, p).unwrap_err());
+        }
+    }
+}
