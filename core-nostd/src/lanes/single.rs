@@ -1,11 +1,11 @@
 //! The `f32` path's kernels on [`f32x8`]: ports of `libm::expf`,
-//! `libm::logf` and `libm::log2f`, and the vector square root for
-//! `libm::sqrtf`, by the same rules as the `f64` kernels (see the module
+//! `libm::logf`, `libm::log2f`, `libm::acosf`, `libm::atanf` and
+//! `libm::atan2f`, and the vector square root for `libm::sqrtf`, by the same rules as the `f64` kernels (see the module
 //! documentation).
 //!
 //! The core's `f32` instantiation (the firmware's) calls `expf`, `logf`,
-//! `log2f`, `sqrtf`, `acosf`, `atan2f`, `sinf`, `cosf`; the first four are
-//! here.
+//! `log2f`, `sqrtf`, `acosf`, `atan2f` (with `atanf`), `sinf`, `cosf`; all
+//! but `sinf` and `cosf` are here.
 
 #![allow(clippy::excessive_precision, clippy::approx_constant, clippy::eq_op)]
 
@@ -193,4 +193,180 @@ pub fn log2f(x: f32x8) -> f32x8 {
 #[inline(always)]
 pub fn sqrtf(x: f32x8) -> f32x8 {
     x.sqrt()
+}
+
+const PIO2_HI: f32 = 1.5707962513e+00; /* 0x3fc90fda */
+const PIO2_LO: f32 = 7.5497894159e-08; /* 0x33a22168 */
+
+/// The mask of lanes whose sign bit is set.
+#[inline(always)]
+fn sign_set(x: f32x8) -> f32x8 {
+    f32x8::from_bits((x.to_bits() & u32x8::splat(SIGN)) | u32x8::splat(1.0f32.to_bits()))
+        .simd_lt(splat(0.0))
+}
+
+/// For non-NaN `ax = |x|`: the bits of `|x|` are below `b`.
+#[inline(always)]
+fn bits_lt(ax: f32x8, b: u32) -> f32x8 {
+    ax.simd_lt(splat_bits(b))
+}
+
+/// The arc cosine in each lane, bit-identical to `libm::acosf`.
+#[inline(always)]
+pub fn acosf(x: f32x8) -> f32x8 {
+    const P_S0: f32 = 1.6666586697e-01;
+    const P_S1: f32 = -4.2743422091e-02;
+    const P_S2: f32 = -8.6563630030e-03;
+    const Q_S1: f32 = -7.0662963390e-01;
+    let r = |z: f32x8| {
+        let p = z * (splat(P_S0) + z * (splat(P_S1) + z * splat(P_S2)));
+        let q = splat(1.0) + z * splat(Q_S1);
+        p / q
+    };
+    let x1p_120 = splat_bits(0x0380_0000);
+    let ax = abs(x);
+    let neg = sign_set(x);
+
+    let small = bits_lt(ax, 0x3f00_0000);
+    let z_neg = (splat(1.0) + x) * splat(0.5);
+    let z_pos = (splat(1.0) - x) * splat(0.5);
+    let z = small.select(x * x, neg.select(z_neg, z_pos));
+    let rz = r(z);
+    let s = z.sqrt();
+
+    let r_small = splat(PIO2_HI) - (x - (splat(PIO2_LO) - x * rz));
+    let r_small = bits_lt(ax, 0x3280_0001).select(splat(PIO2_HI) + x1p_120, r_small);
+
+    let w_neg = rz * s - splat(PIO2_LO);
+    let r_neg = splat(2.0) * (splat(PIO2_HI) - (s + w_neg));
+
+    let df = f32x8::from_bits(s.to_bits() & u32x8::splat(0xffff_f000));
+    let c = (z - df * df) / (s + df);
+    let w_pos = rz * s + c;
+    let r_pos = splat(2.0) * (df + w_pos);
+
+    let main = small.select(r_small, neg.select(r_neg, r_pos));
+    let out = bits_ge(ax, 0x3f80_0000) | x.is_nan();
+    let edge = x
+        .simd_eq(splat(1.0))
+        .select(splat(0.0), splat(0.0) / (x - x));
+    let edge = x
+        .simd_eq(splat(-1.0))
+        .select(splat(2.0) * splat(PIO2_HI) + x1p_120, edge);
+    out.select(edge, main)
+}
+
+/// The arc tangent in each lane, bit-identical to `libm::atanf`.
+#[inline(always)]
+pub fn atanf(x: f32x8) -> f32x8 {
+    const ATAN_HI: [f32; 4] = [
+        4.6364760399e-01, /* atan(0.5)hi 0x3eed6338 */
+        7.8539812565e-01, /* atan(1.0)hi 0x3f490fda */
+        9.8279368877e-01, /* atan(1.5)hi 0x3f7b985e */
+        1.5707962513e+00, /* atan(inf)hi 0x3fc90fda */
+    ];
+    const ATAN_LO: [f32; 4] = [
+        5.0121582440e-09, /* atan(0.5)lo 0x31ac3769 */
+        3.7748947079e-08, /* atan(1.0)lo 0x33222168 */
+        3.4473217170e-08, /* atan(1.5)lo 0x33140fb4 */
+        7.5497894159e-08, /* atan(inf)lo 0x33a22168 */
+    ];
+    const A_T: [f32; 5] = [
+        3.3333328366e-01,
+        -1.9999158382e-01,
+        1.4253635705e-01,
+        -1.0648017377e-01,
+        6.1687607318e-02,
+    ];
+    let ax = abs(x);
+    let neg = sign_set(x);
+    let lt_0_4375 = bits_lt(ax, 0x3ee0_0000);
+    let lt_0_6875 = bits_lt(ax, 0x3f30_0000);
+    let lt_1_1875 = bits_lt(ax, 0x3f98_0000);
+    let lt_2_4375 = bits_lt(ax, 0x401c_0000);
+    let num = lt_0_6875.select(
+        splat(2.0) * ax - splat(1.0),
+        lt_1_1875.select(
+            ax - splat(1.0),
+            lt_2_4375.select(ax - splat(1.5), splat(-1.0)),
+        ),
+    );
+    let den = lt_0_6875.select(
+        splat(2.0) + ax,
+        lt_1_1875.select(
+            ax + splat(1.0),
+            lt_2_4375.select(splat(1.0) + splat(1.5) * ax, ax),
+        ),
+    );
+    let xr = lt_0_4375.select(x, num / den);
+    let z = xr * xr;
+    let w = z * z;
+    let a = |i: usize| splat(A_T[i]);
+    let s1 = z * (a(0) + w * (a(2) + w * a(4)));
+    let s2 = w * (a(1) + w * a(3));
+    let r_id_m1 = xr - xr * (s1 + s2);
+    let gather = |t: &[f32; 4]| {
+        lt_0_6875.select(
+            splat(t[0]),
+            lt_1_1875.select(splat(t[1]), lt_2_4375.select(splat(t[2]), splat(t[3]))),
+        )
+    };
+    let zr = gather(&ATAN_HI) - ((xr * (s1 + s2) - gather(&ATAN_LO)) - xr);
+    let main = lt_0_4375.select(r_id_m1, neg.select(-zr, zr));
+    // |x| < 2^-12: x.
+    let main = bits_lt(ax, 0x3980_0000).select(x, main);
+    // |x| >= 2^26: +-(atan_hi[3] + 2^-120); NaN: x.
+    let huge_z = splat(ATAN_HI[3]) + splat_bits(0x0380_0000);
+    let main = bits_ge(ax, 0x4c80_0000).select(neg.select(-huge_z, huge_z), main);
+    x.is_nan().select(x, main)
+}
+
+/// The four-quadrant arc tangent of `y / x` in each lane, bit-identical to
+/// `libm::atan2f(y, x)`.
+#[inline(always)]
+pub fn atan2f(y: f32x8, x: f32x8) -> f32x8 {
+    const PI: f32 = 3.1415927410e+00; /* 0x40490fdb */
+    const PI_LO: f32 = -8.7422776573e-08; /* 0xb3bbbd2e */
+    let ax = abs(x);
+    let ay = abs(y);
+    let sy = sign_set(y);
+    let sx = sign_set(x);
+    let x_is_one = x.simd_eq(splat(1.0));
+    let at = atanf(x_is_one.select(y, abs(y / x)));
+
+    // Integer comparisons of the bits of |x| and |y| (as u32).
+    let ix = ax.to_bits();
+    let iy = ay.to_bits();
+    let off = u32x8::splat(26 << 23);
+    let tiny_ratio = f32x8::from_bits((iy + off).simd_lt(ix));
+    let steep = f32x8::from_bits((ix + off).simd_lt(iy)) | ay.simd_eq(splat(f32::INFINITY));
+
+    let z = (sx & tiny_ratio).select(splat(0.0), at);
+    let general = sx.select(
+        sy.select(
+            (z - splat(PI_LO)) - splat(PI),
+            splat(PI) - (z - splat(PI_LO)),
+        ),
+        sy.select(-z, z),
+    );
+    let half_pi = sy.select(splat(-PI / 2.0), splat(PI / 2.0));
+    let r = steep.select(half_pi, general);
+    let both_inf = sx.select(
+        sy.select(splat(-3.0 * PI / 4.0), splat(3.0 * PI / 4.0)),
+        sy.select(splat(-PI / 4.0), splat(PI / 4.0)),
+    );
+    let x_inf_only = sx.select(
+        sy.select(splat(-PI), splat(PI)),
+        sy.select(splat(-0.0), splat(0.0)),
+    );
+    let r = ax.simd_eq(splat(f32::INFINITY)).select(
+        ay.simd_eq(splat(f32::INFINITY))
+            .select(both_inf, x_inf_only),
+        r,
+    );
+    let r = x.simd_eq(splat(0.0)).select(half_pi, r);
+    let y_zero = sx.select(sy.select(splat(-PI), splat(PI)), y);
+    let r = y.simd_eq(splat(0.0)).select(y_zero, r);
+    let r = x_is_one.select(at, r);
+    (x.is_nan() | y.is_nan()).select(x + y, r)
 }

@@ -643,7 +643,38 @@ const SQRTF: Unary32 = Unary32 {
     lane: sqrtf,
     scalar: libm::sqrtf,
 };
-const UNARY32: [Unary32; 4] = [EXPF, LOGF, LOG2F, SQRTF];
+const ACOSF: Unary32 = Unary32 {
+    name: "acosf",
+    lane: acosf,
+    scalar: libm::acosf,
+};
+const ATANF: Unary32 = Unary32 {
+    name: "atanf",
+    lane: atanf,
+    scalar: libm::atanf,
+};
+const UNARY32: [Unary32; 6] = [EXPF, LOGF, LOG2F, SQRTF, ACOSF, ATANF];
+
+/// `atan2f` on `(y, x)` lanes against `libm::atan2f`.
+fn check_atan2f(y: [f32; 8], x: [f32; 8]) -> Result<(), String> {
+    let got = atan2f(f32x8::new(y), f32x8::new(x)).to_array();
+    for i in 0..8 {
+        let want = libm::atan2f(y[i], x[i]);
+        if !same32(got[i], want) {
+            return Err(std::format!(
+                "atan2f({:e} = {:#010x}, {:e} = {:#010x}) lane {}: got {:e}, libm {:e}",
+                y[i],
+                y[i].to_bits(),
+                x[i],
+                x[i].to_bits(),
+                i,
+                got[i],
+                want
+            ));
+        }
+    }
+    Ok(())
+}
 
 fn check32(f: Unary32, xs: [f32; 8]) -> Result<(), String> {
     let got = (f.lane)(f32x8::new(xs)).to_array();
@@ -706,6 +737,16 @@ fn specials32() -> Vec<f32> {
         0x3f80_0000,
         0x3f35_04f3,
         0x7f7f_ffff,
+        // acosf, atanf.
+        0x3f00_0000,
+        0x3280_0000,
+        0x3280_0001,
+        0x3ee0_0000,
+        0x3f30_0000,
+        0x3f98_0000,
+        0x401c_0000,
+        0x3980_0000,
+        0x4c80_0000,
     ] {
         for d in 0..=3u32 {
             for x in [f32::from_bits(b + d), f32::from_bits(b - d)] {
@@ -723,6 +764,44 @@ fn specials32() -> Vec<f32> {
         }
     }
     v
+}
+
+#[test]
+fn special_inputs_atan2f_cross_product() {
+    let s = specials32();
+    // Every pair of the first specials, and each special against 1, 0, inf
+    // and values 2^26 either way.
+    let base = &s[..20];
+    let mut pairs = Vec::new();
+    for &y in base {
+        for &x in base {
+            pairs.push((y, x));
+        }
+    }
+    for &v in &s {
+        for w in [
+            1.0f32,
+            -1.0,
+            0.0,
+            f32::INFINITY,
+            3.0,
+            3.0 * 67_108_864.0,
+            3.0 / 67_108_864.0,
+        ] {
+            pairs.push((v, w));
+            pairs.push((w, v));
+            pairs.push((v * 67_108_864.0, v));
+            pairs.push((v, v * 67_108_864.0));
+        }
+    }
+    let n = pairs.len();
+    for i in 0..n {
+        let y: [f32; 8] = core::array::from_fn(|d| pairs[(i + d) % n].0);
+        let x: [f32; 8] = core::array::from_fn(|d| pairs[(i + d) % n].1);
+        if let Err(e) = check_atan2f(y, x) {
+            panic!("{e}");
+        }
+    }
 }
 
 #[test]
@@ -750,12 +829,26 @@ fn deterministic_sweep_f32() {
             let v: [f32; 8] = core::array::from_fn(|i| match (c * 8 + i) % 3 {
                 0 => f32::from_bits(g.next() as u32),
                 1 if f.name == "expf" => g.uniform(-105.0, 89.0) as f32,
+                1 if f.name == "acosf" => g.uniform(-1.0, 1.0) as f32,
+                1 if f.name == "atanf" => g.uniform(-3.0, 3.0) as f32,
                 1 => g.uniform(0.0, 2.0) as f32,
                 _ => g.log_uniform(-126, 127) as f32,
             });
             if let Err(e) = check32(f, v) {
                 panic!("{e}");
             }
+        }
+    }
+    for c in 0..SWEEP / 8 {
+        let mut draw = |k: usize| match k % 3 {
+            0 => f32::from_bits(g.next() as u32),
+            1 => g.uniform(-4.0, 4.0) as f32,
+            _ => g.log_uniform(-40, 40) as f32,
+        };
+        let y: [f32; 8] = core::array::from_fn(|i| draw(c * 8 + i));
+        let x: [f32; 8] = core::array::from_fn(|i| draw(c * 8 + i + 1));
+        if let Err(e) = check_atan2f(y, x) {
+            panic!("{e}");
         }
     }
 }
@@ -794,5 +887,18 @@ proptest! {
         for f in [LOGF, LOG2F, SQRTF] {
             prop_assert!(check32(f, p).is_ok(), "{}", check32(f, p).unwrap_err());
         }
+    }
+
+    #[test]
+    fn inverse_trig_f32(c in prop::array::uniform8(-1.0f32..=1.0), y in prop::array::uniform8(-5.0f32..5.0), x in prop::array::uniform8(-5.0f32..5.0)) {
+        prop_assert!(check32(ACOSF, c).is_ok(), "{}", check32(ACOSF, c).unwrap_err());
+        prop_assert!(check32(ATANF, y).is_ok(), "{}", check32(ATANF, y).unwrap_err());
+        prop_assert!(check_atan2f(y, x).is_ok(), "{}", check_atan2f(y, x).unwrap_err());
+    }
+
+    #[test]
+    fn random_bits_atan2f(a in prop::array::uniform8(any::<u32>()), b in prop::array::uniform8(any::<u32>())) {
+        let (y, x) = (a.map(f32::from_bits), b.map(f32::from_bits));
+        prop_assert!(check_atan2f(y, x).is_ok(), "{}", check_atan2f(y, x).unwrap_err());
     }
 }
