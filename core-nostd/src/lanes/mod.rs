@@ -114,9 +114,9 @@
 //! ported argument reduction, are recomputed with scalar `libm`).
 //!
 //! The `f32` instantiation (the firmware's) calls the `f32` functions; of
-//! those, [`expf`], [`logf`], [`log2f`], [`sqrtf`], [`acosf`], [`atanf`]
-//! and [`atan2f`] are ported, on [`f32x8`] only (not generic); `sinf` and
-//! `cosf` are not.
+//! those, [`expf`], [`logf`], [`log2f`], [`sqrtf`], [`acosf`], [`atanf`],
+//! [`atan2f`], [`sinf`] and [`cosf`] are ported, on [`f32x8`] only (not
+//! generic over a lane type).
 
 mod basic;
 mod exp;
@@ -134,7 +134,7 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
-pub use single::{acosf, atan2f, atanf, expf, log2f, logf, sqrtf};
+pub use single::{acosf, atan2f, atanf, cosf, expf, log2f, logf, sinf, sqrtf};
 pub use trig::{cos, sin};
 pub use vector::{Bits, LaneBits, Lanes, Vector};
 pub use wide::{f32x8, f64x4};

@@ -1,11 +1,14 @@
 //! The `f32` path's kernels on [`f32x8`]: ports of `libm::expf`,
 //! `libm::logf`, `libm::log2f`, `libm::acosf`, `libm::atanf` and
-//! `libm::atan2f`, and the vector square root for `libm::sqrtf`, by the same rules as the `f64` kernels (see the module
+//! `libm::atan2f`, `libm::sinf` and `libm::cosf`, and the vector square root
+//! for `libm::sqrtf`, by the same rules as the `f64` kernels (see the module
 //! documentation).
 //!
 //! The core's `f32` instantiation (the firmware's) calls `expf`, `logf`,
 //! `log2f`, `sqrtf`, `acosf`, `atan2f` (with `atanf`), `sinf`, `cosf`; all
-//! but `sinf` and `cosf` are here.
+//! are here. `sinf` and `cosf` work in `f64` as `libm` does, four lanes at
+//! a time, with the same scalar fallback as `sin` and `cos` for arguments
+//! beyond the medium reduction (`|x| >= 2^28 pi/2`).
 
 #![allow(clippy::excessive_precision, clippy::approx_constant, clippy::eq_op)]
 
@@ -369,4 +372,158 @@ pub fn atan2f(y: f32x8, x: f32x8) -> f32x8 {
     let r = y.simd_eq(splat(0.0)).select(y_zero, r);
     let r = x_is_one.select(at, r);
     (x.is_nan() | y.is_nan()).select(x + y, r)
+}
+
+/// `sinf` or `cosf` on four lanes: `libm` evaluates both in `f64` (the
+/// argument widened exactly, the reduction and the kernels `k_sinf` /
+/// `k_cosf` in `f64`, then one rounding to `f32`), and so does this.
+#[inline(always)]
+fn sincosf4(x: [f32; 4], cos: bool) -> [f32; 4] {
+    use core::f64::consts::FRAC_PI_2;
+    use wide::{f64x4, u64x4};
+    const P1: f64 = 1. * FRAC_PI_2;
+    const P2: f64 = 2. * FRAC_PI_2;
+    const P3: f64 = 3. * FRAC_PI_2;
+    const P4: f64 = 4. * FRAC_PI_2;
+    const TOINT: f64 = 1.5 / f64::EPSILON;
+    const INV_PIO2: f64 = 6.36619772367581382433e-01; /* 0x3FE45F30, 0x6DC9C883 */
+    const PIO2_1: f64 = 1.57079631090164184570e+00; /* 0x3FF921FB, 0x50000000 */
+    const PIO2_1T: f64 = 1.58932547735281966916e-08; /* 0x3E5110b4, 0x611A6263 */
+    const S1: f64 = -0.166666666416265235595; /* -0x15555554cbac77.0p-55 */
+    const S2: f64 = 0.0083333293858894631756; /*  0x111110896efbb2.0p-59 */
+    const S3: f64 = -0.000198393348360966317347; /* -0x1a00f9e2cae774.0p-65 */
+    const S4: f64 = 0.0000027183114939898219064; /*  0x16cd878c3b46a7.0p-71 */
+    const C0: f64 = -0.499999997251031003120; /* -0x1ffffffd0c5e81.0p-54 */
+    const C1: f64 = 0.0416666233237390631894; /*  0x155553e1053a42.0p-57 */
+    const C2: f64 = -0.00138867637746099294692; /* -0x16c087e80f1e27.0p-62 */
+    const C3: f64 = 0.0000243904487962774090654; /*  0x199342e0ee5069.0p-68 */
+    let s = |v: f64| f64x4::splat(v);
+    // The bits of |x| as f32, in f64 lanes for the comparisons.
+    let ixs = x.map(|v| f64::from(v.to_bits() & 0x7fff_ffff));
+    let ix = f64x4::new(ixs);
+    let le = |b: u32| ix.simd_le(s(f64::from(b)));
+    let x64 = f64x4::new(x.map(f64::from));
+    let neg = f64x4::new(x.map(|v| {
+        if v.to_bits() >> 31 != 0 {
+            f64::from_bits(!0)
+        } else {
+            0.0
+        }
+    }));
+
+    // The medium reduction (rem_pio2f for |x| < 2^28 pi/2).
+    let tmp = x64 * s(INV_PIO2) + s(TOINT);
+    let f_n = tmp - s(TOINT);
+    let q = tmp.to_bits() & u64x4::splat(3);
+    let q = f64x4::from_bits(q | u64x4::splat(4_503_599_627_370_496.0f64.to_bits()))
+        - s(4_503_599_627_370_496.0);
+    let y = x64 - f_n * s(PIO2_1) - f_n * s(PIO2_1T);
+    let (q0, q1, q2) = (q.simd_eq(s(0.0)), q.simd_eq(s(1.0)), q.simd_eq(s(2.0)));
+
+    // Each lane's kernel argument, whether it takes the cosine kernel, and
+    // whether the result is negated.
+    let small = le(0x3f49_0fda);
+    let le_5pio4 = le(0x407b_53d1);
+    let le_3pio4 = le(0x4016_cbe3);
+    let le_9pio4 = le(0x40e2_31d5);
+    let le_7pio4 = le(0x40af_eddf);
+    let t = f64x4::splat(f64::from_bits(!0));
+    let f = s(0.0);
+    let (arg, use_cos, negate) = if !cos {
+        let med = (q2.select(-y, y), q1 | !(q0 | q1 | q2), !(q0 | q1 | q2));
+        let k4 = (neg.select(x64 + s(P4), x64 - s(P4)), f, f);
+        let k3 = (neg.select(x64 + s(P3), x64 - s(P3)), t, !neg);
+        let k2 = (neg.select(-(x64 + s(P2)), -(x64 - s(P2))), f, f);
+        let k1 = (neg.select(x64 + s(P1), x64 - s(P1)), t, neg);
+        let k0 = (x64, f, f);
+        pick(
+            small,
+            le_5pio4,
+            le_3pio4,
+            le_9pio4,
+            le_7pio4,
+            [k0, k1, k2, k3, k4, med],
+        )
+    } else {
+        let med = (q1.select(-y, y), q0 | q2, q2);
+        let k4 = (neg.select(x64 + s(P4), x64 - s(P4)), t, f);
+        let k3 = (neg.select(-x64 - s(P3), x64 - s(P3)), f, f);
+        let k2 = (neg.select(x64 + s(P2), x64 - s(P2)), t, t);
+        let k1 = (neg.select(x64 + s(P1), s(P1) - x64), f, f);
+        let k0 = (x64, t, f);
+        pick(
+            small,
+            le_5pio4,
+            le_3pio4,
+            le_9pio4,
+            le_7pio4,
+            [k0, k1, k2, k3, k4, med],
+        )
+    };
+
+    let z = arg * arg;
+    let w = z * z;
+    let ks = (arg + z * arg * (s(S1) + z * s(S2))) + z * arg * w * (s(S3) + z * s(S4));
+    let kc = ((s(1.0) + z * s(C0)) + w * s(C1)) + (w * z) * (s(C2) + z * s(C3));
+    let v = use_cos.select(kc, ks).to_array();
+    let negate = negate.to_array();
+    let mut out = [0.0f32; 4];
+    for i in 0..4 {
+        let r = v[i] as f32;
+        out[i] = if negate[i].to_bits() != 0 { -r } else { r };
+        let b = x[i].to_bits() & 0x7fff_ffff;
+        if b < 0x3980_0000 {
+            // |x| < 2^-12: sinf is x, cosf is 1.
+            out[i] = if cos { 1.0 } else { x[i] };
+        } else if b >= 0x7f80_0000 {
+            out[i] = x[i] - x[i];
+        } else if b >= 0x4dc9_0fdb {
+            // Beyond the medium reduction: rem_pio2_large, in scalar libm.
+            out[i] = if cos {
+                libm::cosf(x[i])
+            } else {
+                libm::sinf(x[i])
+            };
+        }
+    }
+    out
+}
+
+/// Chooses each lane's `(argument, cosine kernel, negate)` by its interval:
+/// `[|x| <= pi/4, <= 3pi/4, <= 5pi/4, <= 7pi/4, <= 9pi/4, beyond]`.
+#[inline(always)]
+fn pick(
+    small: wide::f64x4,
+    le_5pio4: wide::f64x4,
+    le_3pio4: wide::f64x4,
+    le_9pio4: wide::f64x4,
+    le_7pio4: wide::f64x4,
+    c: [(wide::f64x4, wide::f64x4, wide::f64x4); 6],
+) -> (wide::f64x4, wide::f64x4, wide::f64x4) {
+    let sel = |m: wide::f64x4,
+               a: (wide::f64x4, wide::f64x4, wide::f64x4),
+               b: (wide::f64x4, wide::f64x4, wide::f64x4)| {
+        (m.select(a.0, b.0), m.select(a.1, b.1), m.select(a.2, b.2))
+    };
+    let upper = sel(le_9pio4, sel(le_7pio4, c[3], c[4]), c[5]);
+    let lower = sel(le_3pio4, c[1], c[2]);
+    sel(small, c[0], sel(le_5pio4, lower, upper))
+}
+
+/// The sine in each lane, bit-identical to `libm::sinf`.
+#[inline(always)]
+pub fn sinf(x: f32x8) -> f32x8 {
+    let a = x.to_array();
+    let lo = sincosf4([a[0], a[1], a[2], a[3]], false);
+    let hi = sincosf4([a[4], a[5], a[6], a[7]], false);
+    f32x8::new([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]])
+}
+
+/// The cosine in each lane, bit-identical to `libm::cosf`.
+#[inline(always)]
+pub fn cosf(x: f32x8) -> f32x8 {
+    let a = x.to_array();
+    let lo = sincosf4([a[0], a[1], a[2], a[3]], true);
+    let hi = sincosf4([a[4], a[5], a[6], a[7]], true);
+    f32x8::new([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]])
 }

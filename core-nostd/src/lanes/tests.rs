@@ -653,7 +653,17 @@ const ATANF: Unary32 = Unary32 {
     lane: atanf,
     scalar: libm::atanf,
 };
-const UNARY32: [Unary32; 6] = [EXPF, LOGF, LOG2F, SQRTF, ACOSF, ATANF];
+const SINF: Unary32 = Unary32 {
+    name: "sinf",
+    lane: sinf,
+    scalar: libm::sinf,
+};
+const COSF: Unary32 = Unary32 {
+    name: "cosf",
+    lane: cosf,
+    scalar: libm::cosf,
+};
+const UNARY32: [Unary32; 8] = [EXPF, LOGF, LOG2F, SQRTF, ACOSF, ATANF, SINF, COSF];
 
 /// `atan2f` on `(y, x)` lanes against `libm::atan2f`.
 fn check_atan2f(y: [f32; 8], x: [f32; 8]) -> Result<(), String> {
@@ -747,6 +757,14 @@ fn specials32() -> Vec<f32> {
         0x401c_0000,
         0x3980_0000,
         0x4c80_0000,
+        // sinf, cosf.
+        0x3f49_0fda,
+        0x407b_53d1,
+        0x4016_cbe3,
+        0x40e2_31d5,
+        0x40af_eddf,
+        0x7f80_0000,
+        0x4dc9_0fdb,
     ] {
         for d in 0..=3u32 {
             for x in [f32::from_bits(b + d), f32::from_bits(b - d)] {
@@ -761,6 +779,31 @@ fn specials32() -> Vec<f32> {
             );
             v.push(x);
             v.push(-x);
+        }
+    }
+    // Near multiples of pi/2 (sinf, cosf), up to and past 2^28 pi/2.
+    for k in [
+        1.0,
+        2.0,
+        3.0,
+        4.0,
+        5.0,
+        6.0,
+        7.0,
+        8.0,
+        9.0,
+        100.0,
+        1e4,
+        1e7,
+        268_435_456.0,
+        1e9,
+    ] {
+        let b = ((k * core::f64::consts::FRAC_PI_2) as f32).to_bits();
+        for d in 0..=3u32 {
+            for x in [f32::from_bits(b + d), f32::from_bits(b - d)] {
+                v.push(x);
+                v.push(-x);
+            }
         }
     }
     v
@@ -831,6 +874,7 @@ fn deterministic_sweep_f32() {
                 1 if f.name == "expf" => g.uniform(-105.0, 89.0) as f32,
                 1 if f.name == "acosf" => g.uniform(-1.0, 1.0) as f32,
                 1 if f.name == "atanf" => g.uniform(-3.0, 3.0) as f32,
+                1 if f.name == "sinf" || f.name == "cosf" => g.uniform(-20.0, 20.0) as f32,
                 1 => g.uniform(0.0, 2.0) as f32,
                 _ => g.log_uniform(-126, 127) as f32,
             });
@@ -894,6 +938,14 @@ proptest! {
         prop_assert!(check32(ACOSF, c).is_ok(), "{}", check32(ACOSF, c).unwrap_err());
         prop_assert!(check32(ATANF, y).is_ok(), "{}", check32(ATANF, y).unwrap_err());
         prop_assert!(check_atan2f(y, x).is_ok(), "{}", check_atan2f(y, x).unwrap_err());
+    }
+
+    #[test]
+    fn sin_cos_f32(x in prop::array::uniform8(-20.0f32..20.0), w in prop::array::uniform8(-1e9f32..1e9)) {
+        for f in [SINF, COSF] {
+            prop_assert!(check32(f, x).is_ok(), "{}", check32(f, x).unwrap_err());
+            prop_assert!(check32(f, w).is_ok(), "{}", check32(f, w).unwrap_err());
+        }
     }
 
     #[test]
