@@ -115,7 +115,8 @@
 //!
 //! The `f32` instantiation (the firmware's) calls the `f32` functions; of
 //! those, [`expf`], [`logf`], [`log2f`], [`sqrtf`], [`acosf`], [`atanf`],
-//! [`atan2f`], [`sinf`] and [`cosf`] are ported, on [`f32x8`] only (not
+//! [`atan2f`], [`sinf`] and [`cosf`] are ported, with [`fabsf`], [`fmaxf`],
+//! [`fminf`], [`floorf`] and [`acosf_clamped`], on [`f32x8`] only (not
 //! generic over a lane type).
 
 mod basic;
@@ -134,7 +135,10 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
-pub use single::{acosf, atan2f, atanf, cosf, expf, log2f, logf, sinf, sqrtf};
+pub use single::{
+    acosf, acosf_clamped, atan2f, atanf, cosf, expf, fabsf, floorf, fmaxf, fminf, log2f, logf,
+    sinf, sqrtf,
+};
 pub use trig::{cos, sin};
 pub use vector::{Bits, LaneBits, Lanes, Vector};
 pub use wide::{f32x8, f64x4};

@@ -527,3 +527,39 @@ pub fn cosf(x: f32x8) -> f32x8 {
     let hi = sincosf4([a[4], a[5], a[6], a[7]], true);
     f32x8::new([lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]])
 }
+
+/// `|x|` in each lane, as `libm::fabsf`.
+#[inline(always)]
+pub fn fabsf(x: f32x8) -> f32x8 {
+    abs(x)
+}
+
+/// `libm::fmaxf` in each lane: `y` where `x` is NaN or `x < y`, otherwise
+/// `x`, multiplied by one.
+#[inline(always)]
+pub fn fmaxf(x: f32x8, y: f32x8) -> f32x8 {
+    (x.is_nan() | x.simd_lt(y)).select(y, x) * splat(1.0)
+}
+
+/// `libm::fminf` in each lane: `x` where `y` is NaN or `x < y`, otherwise
+/// `y`, multiplied by one.
+#[inline(always)]
+pub fn fminf(x: f32x8, y: f32x8) -> f32x8 {
+    (y.is_nan() | x.simd_lt(y)).select(x, y) * splat(1.0)
+}
+
+/// `libm::floorf` in each lane (signs of zero kept).
+#[inline(always)]
+pub fn floorf(x: f32x8) -> f32x8 {
+    let small = abs(x).simd_lt(splat(TWO23));
+    let t = trunc_small(x);
+    let t = t.simd_gt(x).select(t - splat(1.0), t);
+    small.select(t, x)
+}
+
+/// `libm::acosf` of `x` clamped by `libm::fminf(libm::fmaxf(x, -1), 1)`:
+/// the core's `Real::r_acos` for `f32`, lane by lane.
+#[inline(always)]
+pub fn acosf_clamped(x: f32x8) -> f32x8 {
+    acosf(fminf(fmaxf(x, splat(-1.0)), splat(1.0)))
+}

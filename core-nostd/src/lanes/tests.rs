@@ -663,7 +663,53 @@ const COSF: Unary32 = Unary32 {
     lane: cosf,
     scalar: libm::cosf,
 };
-const UNARY32: [Unary32; 8] = [EXPF, LOGF, LOG2F, SQRTF, ACOSF, ATANF, SINF, COSF];
+const FABSF: Unary32 = Unary32 {
+    name: "fabsf",
+    lane: fabsf,
+    scalar: libm::fabsf,
+};
+const FLOORF: Unary32 = Unary32 {
+    name: "floorf",
+    lane: floorf,
+    scalar: libm::floorf,
+};
+fn scalar_acosf_clamped(x: f32) -> f32 {
+    libm::acosf(libm::fminf(libm::fmaxf(x, -1.0), 1.0))
+}
+const ACOSF_CLAMPED: Unary32 = Unary32 {
+    name: "acosf_clamped",
+    lane: acosf_clamped,
+    scalar: scalar_acosf_clamped,
+};
+const UNARY32: [Unary32; 11] = [
+    EXPF,
+    LOGF,
+    LOG2F,
+    SQRTF,
+    ACOSF,
+    ATANF,
+    SINF,
+    COSF,
+    FABSF,
+    FLOORF,
+    ACOSF_CLAMPED,
+];
+
+/// `fmaxf` and `fminf` on `(a, b)` lanes against `libm`.
+fn check_fmaxminf(a: [f32; 8], b: [f32; 8]) -> Result<(), String> {
+    let (va, vb) = (f32x8::new(a), f32x8::new(b));
+    let (mx, mn) = (fmaxf(va, vb).to_array(), fminf(va, vb).to_array());
+    for i in 0..8 {
+        if !same32(mx[i], libm::fmaxf(a[i], b[i])) || !same32(mn[i], libm::fminf(a[i], b[i])) {
+            return Err(std::format!(
+                "fmaxf / fminf({:e}, {:e}) lane {i}",
+                a[i],
+                b[i]
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// `atan2f` on `(y, x)` lanes against `libm::atan2f`.
 fn check_atan2f(y: [f32; 8], x: [f32; 8]) -> Result<(), String> {
@@ -844,6 +890,9 @@ fn special_inputs_atan2f_cross_product() {
         if let Err(e) = check_atan2f(y, x) {
             panic!("{e}");
         }
+        if let Err(e) = check_fmaxminf(y, x) {
+            panic!("{e}");
+        }
     }
 }
 
@@ -875,6 +924,7 @@ fn deterministic_sweep_f32() {
                 1 if f.name == "acosf" => g.uniform(-1.0, 1.0) as f32,
                 1 if f.name == "atanf" => g.uniform(-3.0, 3.0) as f32,
                 1 if f.name == "sinf" || f.name == "cosf" => g.uniform(-20.0, 20.0) as f32,
+                1 if f.name == "floorf" || f.name == "acosf_clamped" => g.uniform(-3.0, 3.0) as f32,
                 1 => g.uniform(0.0, 2.0) as f32,
                 _ => g.log_uniform(-126, 127) as f32,
             });
@@ -952,5 +1002,6 @@ proptest! {
     fn random_bits_atan2f(a in prop::array::uniform8(any::<u32>()), b in prop::array::uniform8(any::<u32>())) {
         let (y, x) = (a.map(f32::from_bits), b.map(f32::from_bits));
         prop_assert!(check_atan2f(y, x).is_ok(), "{}", check_atan2f(y, x).unwrap_err());
+        prop_assert!(check_fmaxminf(y, x).is_ok(), "{}", check_fmaxminf(y, x).unwrap_err());
     }
 }
