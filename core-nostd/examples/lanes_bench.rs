@@ -11,7 +11,7 @@
 //!
 //! Each run also checks that the two agree bit for bit (NaN as a class).
 
-use intent_core::lanes::{self, f64x4};
+use intent_core::lanes::{self, f32x8, f64x4};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -125,6 +125,58 @@ fn bench2(
     assert!(ok, "{name}: lanes differ from libm");
 }
 
+fn bench32(name: &str, xs: &[f64], scalar: fn(f32) -> f32, lane: fn(f32x8) -> f32x8) {
+    let xs: Vec<f32> = xs.iter().map(|&x| x as f32).collect();
+    let mut out_s = vec![0.0f32; xs.len()];
+    let mut out_l = vec![0.0f32; xs.len()];
+    let (ts, tl) = best(
+        || {
+            for (o, &x) in out_s.iter_mut().zip(black_box(&xs)) {
+                *o = scalar(x);
+            }
+            black_box(&mut out_s);
+        },
+        || {
+            for (o, c) in out_l
+                .chunks_exact_mut(8)
+                .zip(black_box(&xs).chunks_exact(8))
+            {
+                let v = lane(f32x8::new([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]));
+                o.copy_from_slice(&v.to_array());
+            }
+            black_box(&mut out_l);
+        },
+    );
+    let ok = out_s
+        .iter()
+        .zip(&out_l)
+        .all(|(&a, &b)| (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits());
+    println!(
+        "{name:<8} scalar {ts:6.2} ns  lanes {tl:6.2} ns  speed-up {:4.2}x  {}",
+        ts / tl,
+        if ok { "bit-identical" } else { "MISMATCH" }
+    );
+    assert!(ok, "{name}: lanes differ from libm");
+}
+
+/// The `f32` kernels behind a call boundary.
+macro_rules! out_of_line32 {
+    ($($name:ident: $f:path;)*) => {
+        $(#[inline(never)]
+        fn $name(x: f32x8) -> f32x8 {
+            $f(x)
+        })*
+    };
+}
+
+out_of_line32! {
+    lanes_expf: lanes::expf;
+    lanes_log2f: lanes::log2f;
+    lanes_acosf: lanes::acosf;
+    lanes_sinf: lanes::sinf;
+    lanes_sqrtf: lanes::sqrtf;
+}
+
 /// The kernels behind a call boundary, so that each is compiled once, as a
 /// caller would see it (and can be found in a disassembly).
 macro_rules! out_of_line {
@@ -190,4 +242,10 @@ fn main() {
     bench1("cos", &angles, libm::cos, lanes_cos);
     bench1("floor", &angles, libm::floor, lanes_floor);
     bench2("fmax", &ys, &xs, libm::fmax, lanes_fmax);
+    println!("f32: lanes = f32x8");
+    bench32("expf", &exps, libm::expf, lanes_expf);
+    bench32("log2f", &probs, libm::log2f, lanes_log2f);
+    bench32("acosf", &cosines, libm::acosf, lanes_acosf);
+    bench32("sinf", &angles, libm::sinf, lanes_sinf);
+    bench32("sqrtf", &squares, libm::sqrtf, lanes_sqrtf);
 }
