@@ -3,8 +3,8 @@
 //! error; nothing panics.
 #![no_main]
 
-use host_sim::arm::ArmConfig;
-use host_sim::config::{Preset, StudyConfig};
+use host_sim::studies::arm::ArmConfig;
+use host_sim::engine::config::{Preset, StudyConfig};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -4,37 +4,38 @@
 //! figures, reports and golden traces. Every piece of the algorithm is the
 //! core's; this crate owns the world around it.
 //!
-//! One engine serves everything: a study ([`engine::Study`]: [`point`],
-//! [`arm`]) says how a trial is drawn and run; [`episode::run_episode`] is
-//! the one loop in which a [`user::SimulatedUser`] drives a controller;
-//! [`engine::run_study`] runs trials in parallel with per-trial seeds;
-//! [`analysis`] and [`report`] turn the records into statistics, files and
-//! figures ([`plot`]); [`golden`] records the same loop for the firmware,
-//! and [`hil`] runs it with the controller on an emulated board.
-//! Names, colours, markers and dash patterns come from [`catalog`].
+//! # Layers
+//!
+//! The crate is seven top-level modules, each a folder, in layers: a module
+//! uses only the ones below it, never one above (`tests/layers.rs` checks
+//! this, and that no source file is over 600 lines). From the top:
+//!
+//! 1. [`commands`]: the command line, one file per subcommand.
+//! 2. [`board`]: the firmware's side: golden traces ([`board::golden`]),
+//!    hardware-in-the-loop on an emulated board ([`board::hil`]) and the
+//!    instruction-count cases ([`board::instructions`]).
+//! 3. [`sweep`]: parameter grids over a study, their shards, the merge of
+//!    shards and the sweep's report.
+//! 4. [`studies`]: the two studies, [`studies::point`] and
+//!    [`studies::arm`], each a configuration and an implementation of
+//!    [`engine::Study`].
+//! 5. [`render`]: what a run writes: atomic files, CSV, JSON, the Markdown
+//!    report and the figures.
+//! 6. [`analysis`]: statistics over the records: per-group analysis and
+//!    the tests and intervals it uses.
+//! 7. [`engine`]: what a study is ([`engine::Study`]), the one parallel
+//!    runner ([`engine::run_study`]), the episode loop
+//!    ([`engine::episode::run_episode`]) in which a
+//!    [`engine::user::SimulatedUser`] drives a controller through a
+//!    [`engine::episode::ControlLink`] (the core in this process, or a board
+//!    that [`board::hil`] provides), and the catalogue of conditions,
+//!    groups and metrics ([`engine::catalog`]) with their names, colours,
+//!    markers and dash patterns.
 
 pub mod analysis;
-pub mod arm;
-pub mod catalog;
+pub mod board;
 pub mod commands;
-pub mod config;
 pub mod engine;
-pub mod episode;
-pub mod golden;
-pub mod hil;
-pub mod instructions;
-pub mod lock;
-pub mod manifest;
-pub mod output;
-pub mod plot;
-pub mod point;
-pub mod provenance;
-pub mod reaper;
-pub mod report;
-pub mod shard;
-pub mod stats;
+pub mod render;
+pub mod studies;
 pub mod sweep;
-pub mod sweep_report;
-pub mod table;
-pub mod ticks;
-pub mod user;

@@ -49,7 +49,7 @@ enum Command {
 
 fn main() {
     if let Err(e) = run() {
-        commands::fail(&host_sim::config::one_line(&format!("{e:#}")));
+        commands::fail(&host_sim::engine::config::one_line(&format!("{e:#}")));
     }
 }
 

@@ -8,14 +8,14 @@
 //! message; nothing panics across the boundary.
 
 use host_sim::analysis::analyse;
-use host_sim::arm::{ArmConfig, ArmStudy};
-use host_sim::catalog::{Condition, Group, Task};
-use host_sim::config::{Precision, Preset, SpaceName, StudyConfig};
+use host_sim::engine::catalog::{Condition, Group, Task};
+use host_sim::engine::config::{Precision, Preset, SpaceName, StudyConfig};
+use host_sim::engine::episode::{InProcess, Outcome, Stepper, narrow};
+use host_sim::engine::user::SimulatedUser;
 use host_sim::engine::{Study, run_study};
-use host_sim::episode::{InProcess, Outcome, Stepper, narrow};
-use host_sim::point::PointStudy;
-use host_sim::report::summary_json;
-use host_sim::user::SimulatedUser;
+use host_sim::render::report::summary_json;
+use host_sim::studies::arm::{ArmConfig, ArmStudy};
+use host_sim::studies::point::PointStudy;
 use intent_core::arm::{Joints, mico};
 use intent_core::frame::decode_frame;
 use intent_core::trace::{Running, TraceFrame, TraceHeader, TraceRobot, TraceState};
@@ -822,7 +822,7 @@ fn run_and_render<S: Study + Send>(
         let conditions = study.conditions();
         let mut sorted: Vec<&host_sim::engine::Record> = records.iter().collect();
         sorted.sort_by_key(|r| r.key(&groups, &conditions));
-        let csv = host_sim::output::records_csv(study.layout(), &sorted)?;
+        let csv = host_sim::render::output::records_csv(study.layout(), &sorted)?;
         let stats = analyse(&records, &groups, &conditions);
         let summary = serde_json::to_string(&summary_json(&study, &stats))?;
         Ok((String::from_utf8(csv)?, summary))

@@ -6,7 +6,7 @@
 use firmware::replay::{Verdict, replay};
 
 fn trace() -> (Vec<u8>, u16, u32) {
-    host_sim::golden::record::<f32>(Some(4), 11, 20).expect("recording works")
+    host_sim::board::golden::record::<f32>(Some(4), 11, 20).expect("recording works")
 }
 
 #[test]
@@ -22,7 +22,7 @@ fn host_replay_agrees_bit_for_bit() {
         replay::<f32>(&bytes, &mut scratch),
         Verdict::Pass { runs, ticks }
     );
-    let (b64, r64, t64) = host_sim::golden::record::<f64>(Some(3), 11, 20).unwrap();
+    let (b64, r64, t64) = host_sim::board::golden::record::<f64>(Some(3), 11, 20).unwrap();
     assert_eq!((r64, t64), (230, 690));
     assert_eq!(
         replay::<f64>(&b64, &mut scratch),
@@ -70,7 +70,7 @@ fn the_host_and_the_firmware_slice_selections_alike() {
     // `host-sim hil` runs its trials with the budget the firmware is sized
     // for; the two constants must not drift apart.
     assert_eq!(
-        host_sim::hil::SELECTION_BUDGET,
+        host_sim::board::hil::SELECTION_BUDGET,
         firmware::running::SELECTION_BUDGET
     );
 }

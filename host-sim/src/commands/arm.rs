@@ -1,6 +1,6 @@
 //! `host-sim arm`: the robotic-arm study.
 
-use crate::arm::{ArmConfig, ArmStudy};
+use crate::studies::arm::{ArmConfig, ArmStudy};
 use anyhow::Result;
 use std::path::PathBuf;
 

@@ -1,10 +1,10 @@
 //! `host-sim bench`: trials per second for each group and condition of
 //! both studies, through the same engine the studies use.
 
-use crate::arm::{ArmConfig, ArmStudy};
-use crate::config::{Preset, StudyConfig};
 use crate::engine::Study;
-use crate::point::PointStudy;
+use crate::engine::config::{Preset, StudyConfig};
+use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::point::PointStudy;
 use anyhow::Result;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -22,7 +22,7 @@ pub struct Args {
 
 /// Runs it.
 pub fn run(a: Args) -> Result<()> {
-    crate::config::validate_trials(a.trials).map_err(|e| anyhow::anyhow!("--{e}"))?;
+    crate::engine::config::validate_trials(a.trials).map_err(|e| anyhow::anyhow!("--{e}"))?;
     let pool = super::pool(a.threads)?;
     say!(
         "{} threads, {} trials per group and condition (default configurations)",

@@ -1,6 +1,6 @@
 //! `host-sim config`: prints a configuration.
 
-use crate::config::{Preset, StudyConfig};
+use crate::engine::config::{Preset, StudyConfig};
 use anyhow::{Result, bail};
 
 /// Flags of `config`.

@@ -1,6 +1,6 @@
 //! `host-sim golden`: records golden traces for the firmware to replay.
 
-use crate::output::{Artifact, write_all};
+use crate::render::output::{Artifact, write_all};
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 
@@ -13,7 +13,7 @@ pub struct Args {
     pub ticks: Option<u16>,
     /// Projection steps per tick of the sliced runs (0: none); the
     /// firmware's control loop runs with 20.
-    #[arg(long, default_value_t = crate::hil::SELECTION_BUDGET)]
+    #[arg(long, default_value_t = crate::board::hil::SELECTION_BUDGET)]
     pub selection_budget: u32,
     /// Seed of the recorded trials.
     #[arg(long, default_value_t = 2018)]
@@ -28,8 +28,10 @@ pub fn run(a: Args) -> Result<()> {
     if a.ticks == Some(0) {
         bail!("--ticks must be at least 1");
     }
-    let (b32, runs32, t32) = crate::golden::record::<f32>(a.ticks, a.seed, a.selection_budget)?;
-    let (b64, runs64, t64) = crate::golden::record::<f64>(a.ticks, a.seed, a.selection_budget)?;
+    let (b32, runs32, t32) =
+        crate::board::golden::record::<f32>(a.ticks, a.seed, a.selection_budget)?;
+    let (b64, runs64, t64) =
+        crate::board::golden::record::<f64>(a.ticks, a.seed, a.selection_budget)?;
     let (n32, n64) = (b32.len(), b64.len());
     write_all(
         &a.out,

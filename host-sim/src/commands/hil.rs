@@ -5,10 +5,10 @@
 //! study's, plus `hil.json` with the boards' loop counters.
 
 use super::study;
-use crate::config::{Precision, Preset, SpaceName};
-use crate::hil::{Boards, SELECTION_BUDGET, Target};
-use crate::output::Artifact;
-use crate::point::PointStudy;
+use crate::board::hil::{Boards, SELECTION_BUDGET, Target};
+use crate::engine::config::{Precision, Preset, SpaceName};
+use crate::render::output::Artifact;
+use crate::studies::point::PointStudy;
 use anyhow::{Result, bail};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -115,7 +115,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             target: a.target,
             machine: a.target.machine(),
             uart: a.target.uart(),
-            icount: crate::hil::ICOUNT,
+            icount: crate::board::hil::ICOUNT,
             image: image.display().to_string(),
             selection_budget: a.selection_budget,
             boards: reports

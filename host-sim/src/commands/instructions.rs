@@ -2,7 +2,7 @@
 //! (for `scripts/instructions`, which counts its instructions under
 //! callgrind), or lists the cases.
 
-use crate::instructions::{Case, run as run_case};
+use crate::board::instructions::{Case, run as run_case};
 use anyhow::{Result, bail};
 
 /// Flags of `instructions`.

@@ -53,8 +53,8 @@ pub mod trial;
 
 use crate::analysis::analyse;
 use crate::engine::{Study, run_study};
-use crate::output::{BASE_ESTIMATE, OutputDir};
-use crate::report::{Sensitivity, console_summary, outputs};
+use crate::render::output::{BASE_ESTIMATE, OutputDir};
+use crate::render::report::{Sensitivity, console_summary, outputs};
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use std::path::PathBuf;
@@ -76,7 +76,7 @@ pub struct FigureArgs {
 
 impl Default for FigureArgs {
     fn default() -> Self {
-        let s = crate::plot::FigureSize::default();
+        let s = crate::render::figure::FigureSize::default();
         Self {
             figure_width: s.width_mm,
             figure_height: s.height_mm,
@@ -87,8 +87,8 @@ impl Default for FigureArgs {
 
 impl FigureArgs {
     /// The size, checked.
-    pub fn size(&self) -> Result<crate::plot::FigureSize> {
-        let s = crate::plot::FigureSize {
+    pub fn size(&self) -> Result<crate::render::figure::FigureSize> {
+        let s = crate::render::figure::FigureSize {
             width_mm: self.figure_width,
             height_mm: self.figure_height,
             dpi: self.dpi,
@@ -117,7 +117,7 @@ pub struct RunArgs {
     /// The controller's arithmetic (default f64; f32 is what a Cortex-M4F
     /// runs: configuration, goals and start rounded to it).
     #[arg(long, value_enum)]
-    pub precision: Option<crate::config::Precision>,
+    pub precision: Option<crate::engine::config::Precision>,
 }
 
 /// A worker pool of `threads` threads (all cores when `None`); 0 is an error.
@@ -173,7 +173,7 @@ pub fn run_and_write_with<S: Study>(
     out: &Path,
     quiet: bool,
     figures: &FigureArgs,
-    extra: impl FnOnce() -> Result<Vec<crate::output::Artifact>>,
+    extra: impl FnOnce() -> Result<Vec<crate::render::output::Artifact>>,
 ) -> Result<()> {
     let size = figures.size()?;
     let t0 = Instant::now();

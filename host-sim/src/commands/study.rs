@@ -1,7 +1,7 @@
 //! `host-sim study`: the point-robot study (the default command).
 
-use crate::config::{Preset, SpaceName, StudyConfig};
-use crate::point::PointStudy;
+use crate::engine::config::{Preset, SpaceName, StudyConfig};
+use crate::studies::point::PointStudy;
 use anyhow::{Result, bail};
 use intent_core::Space;
 use std::path::PathBuf;
@@ -119,7 +119,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     super::run_and_write_with(&study, &pool, dir, &a.out, quiet, &a.figures, || {
         let mut files = Vec::new();
         for t in &logs {
-            files.extend(crate::ticks::trial_artifacts(&study, t.space, t.trial)?);
+            files.extend(crate::studies::point::ticks::trial_artifacts(
+                &study, t.space, t.trial,
+            )?);
         }
         Ok(files)
     })

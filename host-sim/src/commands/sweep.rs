@@ -1,9 +1,9 @@
 //! `host-sim sweep` and `host-sim merge`: factorial sweeps, whole or in
 //! shards, and the merge of shards into the whole run's outputs.
 
-use crate::config::{parse_table, read_text};
-use crate::output::{BASE_ESTIMATE, OutputDir};
-use crate::shard::{read_shards, shard_artifacts};
+use crate::engine::config::{parse_table, read_text};
+use crate::render::output::{BASE_ESTIMATE, OutputDir};
+use crate::sweep::shard::{read_shards, shard_artifacts};
 use crate::sweep::{DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, run_units};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -86,8 +86,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     };
     if let Some(p) = a.run.precision {
         let name = match p {
-            crate::config::Precision::F32 => "f32",
-            crate::config::Precision::F64 => "f64",
+            crate::engine::config::Precision::F32 => "f32",
+            crate::engine::config::Precision::F64 => "f64",
         };
         base.get_or_insert_with(toml::Table::new)
             .insert("precision".into(), toml::Value::String(name.into()));

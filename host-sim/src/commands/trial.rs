@@ -1,11 +1,11 @@
 //! `host-sim trial`: one trial under every condition, drawn as the paper's
 //! Fig. 2, with every tick logged (`ticks.csv`, `trial.json`).
 
-use crate::config::{Preset, SpaceName, StudyConfig};
-use crate::output::{Artifact, OutputDir};
-use crate::plot;
-use crate::point::PointStudy;
-use crate::ticks;
+use crate::engine::config::{Preset, SpaceName, StudyConfig};
+use crate::render::figure;
+use crate::render::output::{Artifact, OutputDir};
+use crate::studies::point::PointStudy;
+use crate::studies::point::ticks;
 use anyhow::Result;
 use std::path::PathBuf;
 
@@ -42,7 +42,7 @@ pub fn run(a: Args) -> Result<()> {
     config.validate()?;
     let size = a.figures.size()?;
     let study = PointStudy::new(config);
-    let dir = OutputDir::open(&a.out, "trial", crate::output::BASE_ESTIMATE)?;
+    let dir = OutputDir::open(&a.out, "trial", crate::render::output::BASE_ESTIMATE)?;
     let space = a.space.space();
     let (setup, logged) = ticks::log_trial(&study, space, a.index)?;
     let caption = format!(
@@ -58,7 +58,7 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .map(|l| (l.condition, l.outcome.clone()))
         .collect();
-    let mut artifacts: Vec<Artifact> = plot::trial_plot(
+    let mut artifacts: Vec<Artifact> = figure::trial_plot(
         setup.goals.poses(),
         setup.intended,
         &runs,
@@ -79,7 +79,7 @@ pub fn run(a: Args) -> Result<()> {
     });
     let written = dir.commit(&artifacts)?;
     say!("{caption}");
-    let mut table = crate::report::table(&[
+    let mut table = crate::render::report::table(&[
         "scheme",
         "steps",
         "reached",

@@ -1,9 +1,9 @@
 //! A sweep's report and figure: each factor level's marginal effect on
 //! success against GRD, and the two-factor interactions that matter most.
 
-use crate::catalog::Condition;
 use crate::engine::Record;
-use crate::plot::{BoxData, BoxGroup, Figure, Kind};
+use crate::engine::catalog::Condition;
+use crate::render::figure::{BoxData, BoxGroup, Figure, Kind};
 use crate::sweep::{Grid, differences, level_text, mean_ci, success};
 use std::fmt::Write as _;
 

@@ -5,11 +5,11 @@
 //! nothing else (no start-up, no set-up, no output). `scripts/instructions`
 //! runs every case and compares the counts with the committed baseline.
 
-use crate::arm::{ArmConfig, ArmStudy};
-use crate::catalog::{Condition, Group};
-use crate::config::{Preset, StudyConfig};
 use crate::engine::Study;
-use crate::point::PointStudy;
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::{Preset, StudyConfig};
+use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::point::PointStudy;
 use anyhow::{Result, anyhow};
 use intent_core::selection::{SelectionContext, SelectionJob};
 use intent_core::{

@@ -5,9 +5,14 @@
 //! [`Record::key`] order, are the records of the whole run; the thread
 //! count never changes a bit.
 
-use crate::catalog::{Condition, Group};
-use crate::episode::Outcome;
-use crate::report::Layout;
+pub mod catalog;
+pub mod config;
+pub mod episode;
+pub mod user;
+
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::episode::Outcome;
+use crate::render::report::Layout;
 use anyhow::Result;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -131,7 +136,7 @@ pub trait Study: Sync {
     /// control when asked for.
     fn conditions(&self) -> Vec<Condition> {
         let s = self.protocol_settings();
-        crate::config::conditions(s.schemes, s.stall_aware, s.control)
+        config::conditions(s.schemes, s.stall_aware, s.control)
     }
     /// The study seed.
     fn seed(&self) -> u64 {

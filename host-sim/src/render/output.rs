@@ -7,13 +7,13 @@
 //! A run opens its output directory ([`OutputDir::open`]) before any work:
 //! that resolves a symbolic link to its target (the link stays), checks the
 //! name and path length, creates missing parents, takes the directory's
-//! lock ([`crate::lock`]), cleans up after runs that died, checks the free
+//! lock ([`crate::render::lock`]), cleans up after runs that died, checks the free
 //! space against the run's estimate, and creates the stage
 //! `PARENT/.NAME.host-sim-stage.PID.TOKEN` (the owner's pid and 16 random
 //! hex digits). Anything wrong there fails in a second, not after hours.
 //!
 //! The swap ([`OutputDir::commit`]): into the stage the new manifest
-//! ([`crate::manifest`], naming this run's files and those of the earlier
+//! ([`crate::render::manifest`], naming this run's files and those of the earlier
 //! runs it keeps), then every file, each `fsync`ed, then the directory;
 //! move into it whatever `--out` holds that the new results keep (foreign
 //! entries, runs that share no file with this one), exchange the two
@@ -24,8 +24,8 @@
 //! whose owner process is gone) moves the kept entries back into `--out`
 //! and removes the stage.
 
-use crate::lock::DirLock;
-use crate::manifest::{MANIFEST, Manifest};
+use crate::render::lock::DirLock;
+use crate::render::manifest::{MANIFEST, Manifest};
 use anyhow::{Context, Result, anyhow, bail};
 use std::collections::BTreeSet;
 use std::fs;
@@ -423,7 +423,7 @@ pub fn write_all(
     OutputDir::open(dir, command, bytes)?.commit(artifacts)
 }
 
-pub use crate::table::{records_csv, records_csv_with};
+pub use crate::render::table::{records_csv, records_csv_with};
 
 #[cfg(test)]
 mod tests {

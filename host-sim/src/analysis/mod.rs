@@ -2,12 +2,14 @@
 //! success rates, the unpaired tests SPEC §6 and §7 ask for, and the paired
 //! tests the design calls for (every condition runs on every trial).
 
-use crate::catalog::{Condition, Group, Metric};
-use crate::engine::Record;
-use crate::stats::{
+pub mod stats;
+
+use crate::analysis::stats::{
     Friedman, KruskalWallis, Pairwise, RankSum, SignedRank, Summary, friedman, holm,
     kruskal_wallis, mcnemar_exact, paired_difference, rank_sum, signed_rank, summarise, wilson_95,
 };
+use crate::engine::Record;
+use crate::engine::catalog::{Condition, Group, Metric};
 use serde::Serialize;
 
 /// A metric's value in one run; "never reached" is an infinite time to goal,

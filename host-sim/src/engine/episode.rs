@@ -4,7 +4,7 @@
 //! holds. The same loop serves the point robots, the arm and the golden-trace
 //! recorder (generic over the core's precision `R`).
 
-use crate::user::SimulatedUser;
+use crate::engine::user::SimulatedUser;
 use anyhow::{Context, Result, anyhow};
 use intent_core::{
     Command, ControlMode, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real,
@@ -153,7 +153,7 @@ impl StopRule {
 }
 
 /// What one episode measured. The metrics of SPEC §6 derive from it
-/// ([`crate::catalog::Metric`]).
+/// ([`crate::engine::catalog::Metric`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
     /// Control periods run.
@@ -295,7 +295,7 @@ pub fn narrow_episode<R: Real, K: Kinematics<R> + Clone, K64: Kinematics<f64> + 
 }
 
 /// The controller an episode drives: the core in this process
-/// ([`InProcess`]), or a board over a link ([`crate::hil`]). Either way the
+/// ([`InProcess`]), or a board over a link ([`crate::board::hil`]). Either way the
 /// world (user, integration, metrics) is this loop's.
 pub trait ControlLink<R: Real, K: Kinematics<R> + Clone> {
     /// Starts the episode's controller: its configuration, goals, modes,
@@ -344,8 +344,8 @@ impl<R: Real, K: Kinematics<R> + Clone> ControlLink<R, K> for InProcess<R, K> {
 /// f32, the MCU's type). Reported times stay in the protocol's seconds
 /// (steps times the f64 period), not in `0.1f32`.
 pub fn run_episode_in<K64, K32>(
-    precision: crate::config::Precision,
-    board: Option<&crate::hil::Boards>,
+    precision: crate::engine::config::Precision,
+    board: Option<&crate::board::hil::Boards>,
     ep: &Episode<f64, K64>,
     f32_model: impl FnOnce() -> Result<(K32, K32::State)>,
     user: &mut SimulatedUser,
@@ -353,7 +353,7 @@ pub fn run_episode_in<K64, K32>(
 ) -> Result<Outcome>
 where
     K64: Kinematics<f64> + Clone,
-    K32: crate::hil::TraceModel<f32> + Clone,
+    K32: crate::board::hil::TraceModel<f32> + Clone,
 {
     let in_f32 = |run: &mut dyn FnMut(&Episode<f32, K32>) -> Result<Outcome>| {
         let (kinematics, start) = f32_model()?;
@@ -367,8 +367,8 @@ where
         (Some(boards), _) => {
             in_f32(&mut |ep32| boards.with_link(|link| drive(link, ep32, user, record, |_| {})))
         }
-        (None, crate::config::Precision::F64) => run_episode(ep, user, record, |_| {}),
-        (None, crate::config::Precision::F32) => {
+        (None, crate::engine::config::Precision::F64) => run_episode(ep, user, record, |_| {}),
+        (None, crate::engine::config::Precision::F32) => {
             in_f32(&mut |ep32| run_episode(ep32, user, record, |_| {}))
         }
     }

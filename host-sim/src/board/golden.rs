@@ -2,14 +2,14 @@
 //! precision and recorded as the core's inputs and outputs, for the firmware
 //! to replay bit for bit.
 
-use crate::arm::{ArmConfig, ArmStudy};
-use crate::catalog::{Condition, Group, Task};
-use crate::config::{Preset, StudyConfig};
+use crate::board::hil::{TraceModel, frame_bytes, header};
 use crate::engine::Study;
-use crate::episode::{Episode, narrow, narrow_episode, run_episode};
-use crate::hil::{TraceModel, frame_bytes, header};
-use crate::point::PointStudy;
-use crate::user::SimulatedUser;
+use crate::engine::catalog::{Condition, Group, Task};
+use crate::engine::config::{Preset, StudyConfig};
+use crate::engine::episode::{Episode, narrow, narrow_episode, run_episode};
+use crate::engine::user::SimulatedUser;
+use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::point::PointStudy;
 use anyhow::{Result, anyhow};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{TraceEnd, TraceFrame, TraceTick};

@@ -3,13 +3,15 @@
 //! assistance every 5 s, KL against GRD (ENT and HEU too), and the user
 //! alone as a control; run through the experiment engine.
 
-pub use crate::catalog::Task;
-use crate::catalog::{Condition, Group};
-use crate::config::{Precision, overlay, parse_table, ramp_for, read_text, validate_schemes};
+pub use crate::engine::catalog::Task;
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::{
+    Precision, overlay, parse_table, ramp_for, read_text, validate_schemes,
+};
+use crate::engine::episode::{Episode, Outcome, StopRule, run_episode_in};
+use crate::engine::user::{SimulatedUser, UserModel};
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, StopRule, run_episode_in};
-use crate::report::{self, Layout};
-use crate::user::{SimulatedUser, UserModel};
+use crate::render::report::{self, Layout};
 use anyhow::{Context, Result, anyhow, bail};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::{
@@ -49,7 +51,7 @@ pub struct ArmConfig {
     /// Mode-selection schemes every trial runs (`Greedy` among them).
     pub schemes: Vec<SelectionScheme>,
     /// Schemes every trial also runs stall-aware (SPEC §12).
-    #[serde(default = "crate::config::default_stall_aware")]
+    #[serde(default = "crate::engine::config::default_stall_aware")]
     pub stall_aware_schemes: Vec<SelectionScheme>,
     /// Also run every trial with the user alone (GRD's mode switching,
     /// `alpha = 0`).
@@ -106,7 +108,7 @@ impl Default for ArmConfig {
             seed: 2018,
             trials: 1000,
             schemes: SelectionScheme::STUDY.to_vec(),
-            stall_aware_schemes: crate::config::default_stall_aware(),
+            stall_aware_schemes: crate::engine::config::default_stall_aware(),
             no_assistance_control: true,
             dt: 0.1,
             steps: 400,
@@ -169,7 +171,7 @@ impl ArmConfig {
     /// Checks every value.
     pub fn validate(&self) -> Result<()> {
         let pos = |x: f64| x.is_finite() && x > 0.0;
-        crate::config::validate_trials(self.trials)?;
+        crate::engine::config::validate_trials(self.trials)?;
         if !pos(self.dt) || !pos(self.speed) || self.steps == 0 || self.steps > 100_000 {
             bail!("dt and speed must be positive and steps in 1..=100000");
         }
@@ -199,9 +201,9 @@ impl ArmConfig {
         }
         self.user.validate("user")?;
         self.stop.validate("stop", self.workspace.max_radius)?;
-        crate::config::validate_dt("dt", self.dt)?;
+        crate::engine::config::validate_dt("dt", self.dt)?;
         validate_schemes(&self.schemes)?;
-        crate::config::validate_stall_aware(&self.stall_aware_schemes)?;
+        crate::engine::config::validate_stall_aware(&self.stall_aware_schemes)?;
         self.controller(Condition::BASELINE)
             .validate()
             .map_err(|e| anyhow!("controller: {e}"))?;

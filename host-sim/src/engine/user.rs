@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// The fastest simulated user accepted (m/s or rad/s per dimension).
-pub const MAX_SPEED: f64 = crate::config::MAX_WORKSPACE;
+pub const MAX_SPEED: f64 = crate::engine::config::MAX_WORKSPACE;
 
 /// How the simulated user chooses a command in the current mode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -1,12 +1,12 @@
 //! Hardware in the loop: the controller on an emulated Cortex-M board, the
 //! world here. Each [`BoardLink`] is one QEMU process running the
 //! firmware's `control-loop` image, its UART connected to a TCP socket on
-//! 127.0.0.1; the episode loop ([`crate::episode::drive`]) sends it one link
+//! 127.0.0.1; the episode loop ([`crate::engine::episode::drive`]) sends it one link
 //! frame per control period ([`intent_core::link`]) and integrates the
 //! answer. [`Boards`] is a pool of links, one per worker thread, so a study
 //! runs on the board through the same runner as in-process.
 
-use crate::episode::{ControlLink, Episode};
+use crate::engine::episode::{ControlLink, Episode};
 use anyhow::{Context, Result, anyhow, bail};
 use intent_core::arm::Arm;
 use intent_core::frame::{FrameBuffer, decode_frame, encode_frame};
@@ -169,7 +169,7 @@ impl BoardLink {
     pub fn start(target: Target, image: &Path) -> Result<Self> {
         let listener = TcpListener::bind("127.0.0.1:0").context("opening a local TCP port")?;
         let port = listener.local_addr()?.port();
-        let mut qemu = crate::reaper::spawn(
+        let mut qemu = crate::board::reaper::spawn(
             Process::new("qemu-system-arm")
                 .args(["-machine", target.machine(), "-cpu", target.cpu()])
                 .args(["-icount", ICOUNT, "-nographic", "-monitor", "none"])
@@ -298,7 +298,7 @@ impl Drop for BoardLink {
     fn drop(&mut self) {
         let _ = self.qemu.kill();
         let _ = self.qemu.wait();
-        crate::reaper::forget(self.qemu.id());
+        crate::board::reaper::forget(self.qemu.id());
     }
 }
 

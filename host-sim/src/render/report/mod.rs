@@ -4,10 +4,10 @@
 //! columns, the claims).
 
 use crate::analysis::{GroupStats, analyse, group_json};
-use crate::catalog::{Condition, Metric};
+use crate::engine::catalog::{Condition, Metric};
 use crate::engine::{Record, Study};
-use crate::output::Artifact;
-use crate::plot;
+use crate::render::figure;
+use crate::render::output::Artifact;
 use anyhow::Result;
 use intent_core::SelectionScheme;
 use std::fmt::Write;
@@ -171,7 +171,7 @@ pub fn outputs<S: Study>(
     records: &[Record],
     seconds: f64,
     sensitivity: &[Sensitivity],
-    size: &plot::FigureSize,
+    size: &figure::FigureSize,
 ) -> Result<(Vec<Artifact>, Vec<GroupStats>)> {
     let layout = study.layout();
     let conditions = study.conditions();
@@ -182,7 +182,7 @@ pub fn outputs<S: Study>(
     let mut artifacts = vec![
         Artifact {
             name: layout.trials_file.into(),
-            bytes: crate::output::records_csv(layout, &sorted)?,
+            bytes: crate::render::output::records_csv(layout, &sorted)?,
         },
         Artifact {
             name: layout.summary_file.into(),
@@ -193,7 +193,7 @@ pub fn outputs<S: Study>(
             bytes: report_md(study, &stats, seconds, sensitivity).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::study_figures(layout, &conditions, &sorted, &stats, size)? {
+    for (name, bytes) in figure::study_figures(layout, &conditions, &sorted, &stats, size)? {
         artifacts.push(Artifact { name, bytes });
     }
     Ok((artifacts, stats))
@@ -206,7 +206,7 @@ pub fn summary_json<S: Study>(study: &S, stats: &[GroupStats]) -> serde_json::Va
         .map(|g| (g.group.name().to_string(), group_json(g)))
         .collect();
     let mut doc = serde_json::Map::new();
-    if let serde_json::Value::Object(p) = crate::provenance::json() {
+    if let serde_json::Value::Object(p) = crate::render::provenance::json() {
         doc.extend(p);
     }
     doc.insert("config".into(), study.config_json());
@@ -735,9 +735,9 @@ pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalog::Group;
     use crate::engine::TrialInfo;
-    use crate::episode::Outcome;
+    use crate::engine::catalog::Group;
+    use crate::engine::episode::Outcome;
     use intent_core::Space;
 
     fn record(trial: u32, c: Condition, onset_step: u32, correct: u32) -> Record {

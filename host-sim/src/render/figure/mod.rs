@@ -7,10 +7,10 @@
 //! from [`Condition::info`] (Okabe and Ito's colour-blind-safe palette).
 
 use crate::analysis::{GroupStats, value};
-use crate::catalog::{Condition, Marker, Metric};
 use crate::engine::Record;
-use crate::episode::Outcome;
-use crate::report::Layout;
+use crate::engine::catalog::{Condition, Marker, Metric};
+use crate::engine::episode::Outcome;
+use crate::render::report::Layout;
 use anyhow::{Context, Result, anyhow, ensure};
 use intent_core::Pose;
 use plotters::coord::Shift;
@@ -25,7 +25,7 @@ use std::sync::Once;
 /// A point on the drawing canvas (drawing units).
 type BackendCoord = (i32, i32);
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 /// The embedded font's family name, which the SVG's text asks for.
 const FAMILY: &str = "DejaVu Sans";
 static REGISTER: Once = Once::new();
@@ -456,12 +456,12 @@ pub struct BoxShape {
     pub outliers: Vec<f64>,
 }
 
-/// The box of `values` (quartiles as [`crate::stats::summarise`] gives
+/// The box of `values` (quartiles as [`crate::analysis::stats::summarise`] gives
 /// them, Tukey's 1.5 IQR whiskers).
 pub fn box_shape(values: &[f64]) -> BoxShape {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
-    let s = crate::stats::summarise(&v);
+    let s = crate::analysis::stats::summarise(&v);
     let iqr = s.q3 - s.q1;
     let (lo_fence, hi_fence) = (s.q1 - 1.5 * iqr, s.q3 + 1.5 * iqr);
     let low = v.iter().copied().find(|&x| x >= lo_fence).unwrap_or(s.q1);

@@ -10,13 +10,13 @@
 //! exactly its records, or whose records do not cover its unit range
 //! exactly once, in order.
 
-use crate::catalog::{Condition, Group};
-use crate::config::StudyConfig;
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::StudyConfig;
+use crate::engine::episode::Outcome;
 use crate::engine::{Record, Study};
-use crate::episode::Outcome;
-use crate::output::Artifact;
-use crate::point::PointStudy;
-use crate::provenance::{Build, RECORD_FORMAT, sha256_hex};
+use crate::render::output::Artifact;
+use crate::render::provenance::{Build, RECORD_FORMAT, sha256_hex};
+use crate::studies::point::PointStudy;
 use crate::sweep::{CellRecord, Grid, studies};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
@@ -176,7 +176,7 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
     let info: ShardInfo = serde_json::from_value(value).map_err(|e| {
         anyhow!(
             "{d}: {SHARD_INFO} is damaged: {}",
-            crate::config::one_line(&e.to_string())
+            crate::engine::config::one_line(&e.to_string())
         )
     })?;
     let here = Build::current();

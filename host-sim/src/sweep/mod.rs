@@ -11,16 +11,19 @@
 //! same records wherever it runs, and a merge of every shard is the
 //! unsharded run.
 
+pub mod report;
+pub mod shard;
+
+use crate::analysis::stats::paired_difference;
 use crate::analysis::{GroupStats, analyse, value};
-use crate::catalog::{Condition, Group};
-use crate::config::{Preset, SpaceName, StudyConfig};
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::{Preset, SpaceName, StudyConfig};
 use crate::engine::{Record, Study, progress_bar, run_trials};
-use crate::output::{Artifact, records_csv_with};
-use crate::plot;
-use crate::point::PointStudy;
-use crate::report::POINT_LAYOUT;
-use crate::stats::paired_difference;
-use crate::sweep_report::{effects_figure, report_md};
+use crate::render::figure;
+use crate::render::output::{Artifact, records_csv_with};
+use crate::render::report::POINT_LAYOUT;
+use crate::studies::point::PointStudy;
+use crate::sweep::report::{effects_figure, report_md};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -94,15 +97,15 @@ impl Grid {
         seed: Option<u64>,
         max_cells: Option<usize>,
     ) -> Result<Grid> {
-        let file: GridFile =
-            toml::from_str(text).map_err(|e| anyhow!("{}", crate::config::toml_error(&e)))?;
+        let file: GridFile = toml::from_str(text)
+            .map_err(|e| anyhow!("{}", crate::engine::config::toml_error(&e)))?;
         let preset = file.preset.unwrap_or(Preset::Paper);
         if base.as_ref().is_some_and(|b| b.contains_key("preset")) {
             bail!("--config: set `preset` in the grid file, not in the base configuration");
         }
         let start = StudyConfig::preset(preset);
         let base_config = match &base {
-            Some(t) => crate::config::overlay(&start, t.clone())
+            Some(t) => crate::engine::config::overlay(&start, t.clone())
                 .and_then(|c: StudyConfig| c.validate().map(|()| c))
                 .context("--config")?,
             None => start,
@@ -165,7 +168,7 @@ impl Grid {
         if grid.spaces.is_empty() {
             bail!("`spaces` is empty");
         }
-        crate::config::validate_trials(grid.trials).map_err(|e| anyhow!("trials: {e}"))?;
+        crate::engine::config::validate_trials(grid.trials).map_err(|e| anyhow!("trials: {e}"))?;
         if grid.count_units().is_none() {
             bail!("the grid's units (cells x spaces x trials) overflow a 64-bit count");
         }
@@ -243,7 +246,7 @@ impl Grid {
     pub fn config(&self, cell: usize) -> Result<StudyConfig> {
         let mut base = StudyConfig::preset(self.preset);
         if let Some(t) = &self.base {
-            base = crate::config::overlay(&base, t.clone())?;
+            base = crate::engine::config::overlay(&base, t.clone())?;
         }
         base.seed = self.seed;
         base.trials = self.trials;
@@ -252,7 +255,7 @@ impl Grid {
         for (f, l) in self.factors.iter().zip(self.levels(cell)) {
             insert(&mut over, &f.key, f.values[l].clone());
         }
-        let c = crate::config::overlay(&base, over)
+        let c = crate::engine::config::overlay(&base, over)
             .and_then(|c: StudyConfig| c.validate().map(|()| c))
             .with_context(|| format!("grid cell {cell} ({})", self.describe(cell)))?;
         Ok(c)
@@ -424,7 +427,7 @@ pub fn outputs(
     grid: &Grid,
     records: &[CellRecord],
     trials_csv: bool,
-    size: &plot::FigureSize,
+    size: &figure::FigureSize,
 ) -> Result<Vec<Artifact>> {
     let studies = studies(grid)?;
     if studies.is_empty() {
@@ -472,7 +475,7 @@ pub fn outputs(
             bytes: report_md(grid, &by_cell, &compared, &conditions).into_bytes(),
         },
     ];
-    for (name, bytes) in plot::figures(&[effects_figure(grid, &by_cell, &compared)], size)? {
+    for (name, bytes) in figure::figures(&[effects_figure(grid, &by_cell, &compared)], size)? {
         artifacts.push(Artifact { name, bytes });
     }
     if trials_csv {
@@ -604,7 +607,7 @@ fn sweep_json(grid: &Grid, studies: &[PointStudy], cell_stats: &[CellStats]) -> 
             })
         })
         .collect();
-    let mut doc = crate::provenance::json();
+    let mut doc = crate::render::provenance::json();
     doc["version"] = env!("CARGO_PKG_VERSION").into();
     doc["grid"] = serde_json::to_value(grid).unwrap_or_default();
     doc["cells"] = cells.into();
@@ -624,7 +627,7 @@ pub fn coverage(records: &[CellRecord]) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shard::{read_shards, shard_artifacts};
+    use crate::sweep::shard::{read_shards, shard_artifacts};
     use std::path::Path;
 
     const GRID: &str = r#"
@@ -703,7 +706,7 @@ trials = 6
         let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
         let (g2, merged) = read_shards(&paths).unwrap();
         assert_eq!(g2, g);
-        let size = plot::FigureSize::default();
+        let size = figure::FigureSize::default();
         let a = outputs(&g, &whole, true, &size).unwrap();
         let b = outputs(&g2, &merged, true, &size).unwrap();
         assert_eq!(a.len(), b.len());

@@ -12,13 +12,13 @@
 //! (a test checks that blending it with the user's command gives the
 //! logged `u_f` exactly).
 
-use crate::catalog::{Condition, Group};
-use crate::config::Precision;
 use crate::engine::Study;
-use crate::episode::{Episode, Outcome, TickRecord, narrow, narrow_episode, run_episode};
-use crate::output::Artifact;
-use crate::point::{PointStudy, TrialSetup};
-use crate::user::SimulatedUser;
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::Precision;
+use crate::engine::episode::{Episode, Outcome, TickRecord, narrow, narrow_episode, run_episode};
+use crate::engine::user::SimulatedUser;
+use crate::render::output::Artifact;
+use crate::studies::point::{PointStudy, TrialSetup};
 use anyhow::{Result, anyhow, bail};
 use intent_core::pose::{dimension_weights, unweigh, weigh};
 use intent_core::{Command, Kinematics, MAX_GOALS, PointRobot, Pose, Real, Space};
@@ -381,7 +381,7 @@ pub fn trial_artifacts(study: &PointStudy, space: Space, index: u32) -> Result<V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Preset, StudyConfig};
+    use crate::engine::config::{Preset, StudyConfig};
     use intent_core::blend::blend;
 
     fn study(precision: Precision) -> PointStudy {

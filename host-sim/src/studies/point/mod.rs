@@ -1,12 +1,14 @@
 //! The point-robot study (paper §V-B, SPEC §6): trial randomisation
 //! (Table I) in R2, R3, SE(2) and SE(3), run through the experiment engine.
 
-use crate::catalog::{Condition, Group};
-use crate::config::StudyConfig;
+pub mod ticks;
+
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::StudyConfig;
+use crate::engine::episode::{Episode, Outcome, narrow, run_episode_in};
+use crate::engine::user::SimulatedUser;
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::episode::{Episode, Outcome, narrow, run_episode_in};
-use crate::report::{self, Layout};
-use crate::user::SimulatedUser;
+use crate::render::report::{self, Layout};
 use intent_core::rotation::{exp_so3, mul3};
 use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
 use nalgebra::{Vector2, Vector3};
@@ -128,7 +130,7 @@ pub struct PointStudy {
     pub config: StudyConfig,
     /// The emulated boards the controller runs on; in this process when
     /// `None`.
-    pub board: Option<std::sync::Arc<crate::hil::Boards>>,
+    pub board: Option<std::sync::Arc<crate::board::hil::Boards>>,
 }
 
 impl PointStudy {
@@ -275,8 +277,8 @@ impl Study for PointStudy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Preset, StudyConfig};
-    use crate::episode::{ONSET_NEVER, run_episode};
+    use crate::engine::config::{Preset, StudyConfig};
+    use crate::engine::episode::{ONSET_NEVER, run_episode};
 
     #[test]
     fn seeds_depend_on_every_input() {
@@ -350,12 +352,12 @@ mod tests {
         for k in 0..6 {
             d[k] = 0.01;
         }
-        let old = crate::episode::StopRule::Absolute { distance: 0.02 };
+        let old = crate::engine::episode::StopRule::Absolute { distance: 0.02 };
         assert!(!old.reached(&d, 1.0, Space::Se3));
         assert!(study_stop().reached(&d, 1.0, Space::Se3));
     }
 
-    fn study_stop() -> crate::episode::StopRule {
+    fn study_stop() -> crate::engine::episode::StopRule {
         StudyConfig::preset(Preset::Paper).world.stop
     }
 

@@ -1,9 +1,9 @@
 //! The study configuration: every parameter of the core and of the world,
 //! one TOML file, two presets.
 
-use crate::catalog::Condition;
-pub use crate::episode::StopRule;
-pub use crate::user::UserModel;
+use crate::engine::catalog::Condition;
+pub use crate::engine::episode::StopRule;
+pub use crate::engine::user::UserModel;
 use anyhow::{Context, Result, bail};
 use intent_core::{
     AlphaRamp, Autonomy, BayesParams, ControlMode, ControllerConfig, DnfParams, Inference,
