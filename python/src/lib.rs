@@ -10,7 +10,8 @@
 use host_sim::analysis::analyse;
 use host_sim::engine::catalog::{Condition, Group, Task};
 use host_sim::engine::config::{Precision, Preset, SpaceName, StudyConfig};
-use host_sim::engine::episode::{InProcess, Outcome, Stepper, narrow};
+use host_sim::engine::episode::{InProcess, Stepper, narrow};
+use host_sim::engine::outcome::Outcome;
 use host_sim::engine::user::SimulatedUser;
 use host_sim::engine::{Study, run_study};
 use host_sim::render::report::summary_json;

@@ -6,7 +6,8 @@
 //! answer. [`Boards`] is a pool of links, one per worker thread, so a study
 //! runs on the board through the same runner as in-process.
 
-use crate::engine::episode::{ControlLink, Episode};
+use crate::engine::episode::{ControlLink, Episode, LinkPool};
+use crate::engine::outcome::Outcome;
 use anyhow::{Context, Result, anyhow, bail};
 use intent_core::arm::Arm;
 use intent_core::frame::{FrameBuffer, decode_frame, encode_frame};
@@ -323,6 +324,25 @@ impl<K: TraceModel<f32> + Clone> ControlLink<f32, K> for BoardLink {
             BoardFrame::Error(e) => bail!("the board rejected the tick: {e}"),
             other => bail!("the board answered a tick with {other:?}"),
         }
+    }
+}
+
+impl<K: TraceModel<f32> + Clone> LinkPool<K> for Boards {
+    fn lend(
+        &self,
+        f: &mut dyn FnMut(&mut dyn ControlLink<f32, K>) -> Result<Outcome>,
+    ) -> Result<Outcome> {
+        self.with_link(|link| f(link))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "an emulated {} ({}, QEMU `{}`), fed over its {}",
+            self.target.cpu(),
+            self.target.triple(),
+            self.target.machine(),
+            self.target.uart()
+        )
     }
 }
 

@@ -7,9 +7,11 @@
 use super::study;
 use crate::board::hil::{Boards, SELECTION_BUDGET, Target};
 use crate::engine::config::{Precision, Preset, SpaceName};
+use crate::engine::episode::LinkPool;
 use crate::render::output::Artifact;
 use crate::studies::point::PointStudy;
 use anyhow::{Result, bail};
+use intent_core::PointRobot;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -106,7 +108,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             image.display()
         );
     }
-    points.board = Some(Arc::clone(&boards));
+    let links: Arc<dyn LinkPool<PointRobot>> = boards.clone();
+    points.board = Some(links);
     let summary_boards = Arc::clone(&boards);
     let figures = a.figures;
     super::run_and_write_with(&points, &pool, dir, &a.out, quiet, &figures, move || {

@@ -2,7 +2,7 @@
 //! one TOML file, two presets.
 
 use crate::engine::catalog::Condition;
-pub use crate::engine::episode::StopRule;
+pub use crate::engine::outcome::StopRule;
 pub use crate::engine::user::UserModel;
 use anyhow::{Context, Result, bail};
 use intent_core::{

@@ -8,11 +8,13 @@
 pub mod catalog;
 pub mod config;
 pub mod episode;
+pub mod layout;
+pub mod outcome;
 pub mod user;
 
 use crate::engine::catalog::{Condition, Group};
-use crate::engine::episode::Outcome;
-use crate::render::report::Layout;
+use crate::engine::layout::Layout;
+use crate::engine::outcome::Outcome;
 use anyhow::Result;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;

@@ -1,7 +1,7 @@
 //! A study's records as CSV (`trials.csv`, a sweep's `trials.csv`).
 
 use crate::engine::Record;
-use crate::render::report::Layout;
+use crate::engine::layout::Layout;
 use anyhow::{Result, anyhow};
 
 /// The records of a study as CSV: `group column, trial, scheme, inference,

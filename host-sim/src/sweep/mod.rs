@@ -21,7 +21,7 @@ use crate::engine::config::{Preset, SpaceName, StudyConfig};
 use crate::engine::{Record, Study, progress_bar, run_trials};
 use crate::render::figure;
 use crate::render::output::{Artifact, records_csv_with};
-use crate::render::report::POINT_LAYOUT;
+use crate::studies::point::POINT_LAYOUT;
 use crate::studies::point::PointStudy;
 use crate::sweep::report::{effects_figure, report_md};
 use anyhow::{Context, Result, anyhow, bail};

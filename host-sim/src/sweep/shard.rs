@@ -12,7 +12,7 @@
 
 use crate::engine::catalog::{Condition, Group};
 use crate::engine::config::StudyConfig;
-use crate::engine::episode::Outcome;
+use crate::engine::outcome::Outcome;
 use crate::engine::{Record, Study};
 use crate::render::output::Artifact;
 use crate::render::provenance::{Build, RECORD_FORMAT, sha256_hex};

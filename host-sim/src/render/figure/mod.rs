@@ -9,8 +9,8 @@
 use crate::analysis::{GroupStats, value};
 use crate::engine::Record;
 use crate::engine::catalog::{Condition, Marker, Metric};
-use crate::engine::episode::Outcome;
-use crate::render::report::Layout;
+use crate::engine::layout::Layout;
+use crate::engine::outcome::Outcome;
 use anyhow::{Context, Result, anyhow, ensure};
 use intent_core::Pose;
 use plotters::coord::Shift;

@@ -1,155 +1,18 @@
 //! What a study writes: the records as CSV, `summary.json`, the Markdown
 //! report with a verdict on each of the paper's claims, and the figures.
-//! One path serves every study; a [`Layout`] holds what differs (file names,
-//! columns, the claims).
+//! One path serves every study; a study's
+//! [`Layout`](crate::engine::layout::Layout) holds what differs (file
+//! names, columns, the claims).
 
 use crate::analysis::{GroupStats, analyse, group_json};
 use crate::engine::catalog::{Condition, Metric};
+use crate::engine::layout::{ALPHA, Claim, Unpaired};
 use crate::engine::{Record, Study};
 use crate::render::figure;
 use crate::render::output::Artifact;
 use anyhow::Result;
 use intent_core::SelectionScheme;
 use std::fmt::Write;
-
-/// Significance level of every claim check (before any stricter level a
-/// claim states).
-pub const ALPHA: f64 = 0.05;
-
-/// Which unpaired test the paper used for a study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unpaired {
-    /// Kruskal-Wallis, then Tukey-Kramer on mean ranks (point robots).
-    TukeyKramer,
-    /// Wilcoxon rank-sum against GRD (the arm).
-    RankSum,
-}
-
-/// One claim of the paper: a metric is better with disambiguation than
-/// with GRD.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Claim {
-    /// The metric.
-    pub metric: Metric,
-    /// The claim in words.
-    pub text: &'static str,
-    /// The scheme the claim is about; `None` for any disambiguation scheme.
-    pub scheme: Option<SelectionScheme>,
-    /// Significance level the claim needs.
-    pub alpha: f64,
-    /// Whether the claim is of a significant difference (else of the
-    /// direction alone, its significance reported).
-    pub significant: bool,
-}
-
-/// What differs between studies in their outputs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Layout {
-    /// Report title.
-    pub title: &'static str,
-    /// Name of the group column (`space`, `task`).
-    pub group_column: &'static str,
-    /// Key of the per-group object in the summary (`spaces`, `tasks`).
-    pub group_key: &'static str,
-    /// The study's own columns after `n_goals`.
-    pub descriptor_columns: &'static [&'static str],
-    /// Records file.
-    pub trials_file: &'static str,
-    /// Summary file.
-    pub summary_file: &'static str,
-    /// Report file.
-    pub report_file: &'static str,
-    /// Figure stems of the paper's three metrics.
-    pub paper_figures: [&'static str; 3],
-    /// Figure stem of the success-rate bars.
-    pub success_figure: &'static str,
-    /// Figure stem of the time-to-goal boxes.
-    pub time_figure: &'static str,
-    /// The paper's unpaired test.
-    pub unpaired: Unpaired,
-    /// The paper's section with the claims.
-    pub claims_section: &'static str,
-    /// The claims.
-    pub claims: &'static [Claim],
-}
-
-/// The point-robot study (paper §VI-A).
-pub const POINT_LAYOUT: Layout = Layout {
-    title: "Point-robot study: intent disambiguation",
-    group_column: "space",
-    group_key: "spaces",
-    descriptor_columns: &["mode_set", "intended_goal"],
-    trials_file: "trials.csv",
-    summary_file: "summary.json",
-    report_file: "report.md",
-    paper_figures: ["fig3_onset", "fig4_total_assistance", "fig5_accuracy"],
-    success_figure: "success_rate",
-    time_figure: "time_to_goal",
-    unpaired: Unpaired::TukeyKramer,
-    claims_section: "§VI-A",
-    claims: &[
-        Claim {
-            metric: Metric::Onset,
-            text: "assistance begins earlier with disambiguation than with GRD (Fig. 3)",
-            scheme: None,
-            alpha: ALPHA,
-            significant: true,
-        },
-        Claim {
-            metric: Metric::TotalAssistance,
-            text: "total assistance is higher with disambiguation than with GRD (Fig. 4)",
-            scheme: None,
-            alpha: ALPHA,
-            significant: true,
-        },
-        Claim {
-            metric: Metric::Accuracy,
-            text: "inference is more accurate with disambiguation than with GRD (Fig. 5)",
-            scheme: None,
-            alpha: ALPHA,
-            significant: true,
-        },
-    ],
-};
-
-/// The arm study (paper §VI-B).
-pub const ARM_LAYOUT: Layout = Layout {
-    title: "Robotic-arm study: Kinova MICO, 1-D discrete interface",
-    group_column: "task",
-    group_key: "tasks",
-    descriptor_columns: &["sparsity"],
-    trials_file: "arm_trials.csv",
-    summary_file: "arm_summary.json",
-    report_file: "arm_report.md",
-    paper_figures: ["fig6_onset", "fig6_total_assistance", "fig6_accuracy"],
-    success_figure: "fig6_success_rate",
-    time_figure: "fig6_time_to_goal",
-    unpaired: Unpaired::RankSum,
-    claims_section: "§VI-B",
-    claims: &[
-        Claim {
-            metric: Metric::Onset,
-            text: "onset earlier with KL (p < 0.05)",
-            scheme: Some(SelectionScheme::Kl),
-            alpha: 0.05,
-            significant: true,
-        },
-        Claim {
-            metric: Metric::Accuracy,
-            text: "accuracy higher with KL (p < 0.001)",
-            scheme: Some(SelectionScheme::Kl),
-            alpha: 0.001,
-            significant: true,
-        },
-        Claim {
-            metric: Metric::TotalAssistance,
-            text: "total assistance higher with KL (paper: slightly, not significantly)",
-            scheme: Some(SelectionScheme::Kl),
-            alpha: 0.05,
-            significant: false,
-        },
-    ],
-};
 
 /// One variant of the sensitivity grid, analysed.
 #[derive(Debug, Clone)]
@@ -737,7 +600,7 @@ mod tests {
     use super::*;
     use crate::engine::TrialInfo;
     use crate::engine::catalog::Group;
-    use crate::engine::episode::Outcome;
+    use crate::engine::outcome::Outcome;
     use intent_core::Space;
 
     fn record(trial: u32, c: Condition, onset_step: u32, correct: u32) -> Record {
@@ -785,9 +648,17 @@ mod tests {
         assert_eq!((onset.wins, onset.losses, onset.ties), (30, 0, 0));
         assert!((onset.z + 4.772).abs() < 1e-3, "{onset:?}");
         assert_eq!(onset.w.to_bits(), 0.0f64.to_bits());
-        let [onset_claim, assist_claim, accuracy_claim] = POINT_LAYOUT.claims else {
-            panic!("three claims")
+        // The point-robot study's three claims.
+        let claim = |metric| Claim {
+            metric,
+            text: "",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
         };
+        let onset_claim = &claim(Metric::Onset);
+        let assist_claim = &claim(Metric::TotalAssistance);
+        let accuracy_claim = &claim(Metric::Accuracy);
         assert!(paired_verdict(onset_claim, g, &conds).supported);
         assert!(!paired_verdict(accuracy_claim, g, &conds).supported);
         // Equal assistance on every trial: no difference, not supported.

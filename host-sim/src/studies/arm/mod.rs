@@ -3,15 +3,17 @@
 //! assistance every 5 s, KL against GRD (ENT and HEU too), and the user
 //! alone as a control; run through the experiment engine.
 
+use crate::engine::catalog::Metric;
 pub use crate::engine::catalog::Task;
 use crate::engine::catalog::{Condition, Group};
 use crate::engine::config::{
     Precision, overlay, parse_table, ramp_for, read_text, validate_schemes,
 };
-use crate::engine::episode::{Episode, Outcome, StopRule, run_episode_in};
+use crate::engine::episode::{Episode, run_episode_in};
+use crate::engine::layout::{Claim, Layout, Unpaired};
+use crate::engine::outcome::{Outcome, StopRule};
 use crate::engine::user::{SimulatedUser, UserModel};
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::render::report::{self, Layout};
 use anyhow::{Context, Result, anyhow, bail};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::{
@@ -384,7 +386,7 @@ impl Study for ArmStudy {
     type Trial = ArmTrial;
 
     fn layout(&self) -> &'static Layout {
-        &report::ARM_LAYOUT
+        &ARM_LAYOUT
     }
 
     fn groups(&self) -> Vec<Group> {
@@ -460,6 +462,45 @@ impl Study for ArmStudy {
         )
     }
 }
+
+/// The arm study (paper §VI-B).
+pub const ARM_LAYOUT: Layout = Layout {
+    title: "Robotic-arm study: Kinova MICO, 1-D discrete interface",
+    group_column: "task",
+    group_key: "tasks",
+    descriptor_columns: &["sparsity"],
+    trials_file: "arm_trials.csv",
+    summary_file: "arm_summary.json",
+    report_file: "arm_report.md",
+    paper_figures: ["fig6_onset", "fig6_total_assistance", "fig6_accuracy"],
+    success_figure: "fig6_success_rate",
+    time_figure: "fig6_time_to_goal",
+    unpaired: Unpaired::RankSum,
+    claims_section: "§VI-B",
+    claims: &[
+        Claim {
+            metric: Metric::Onset,
+            text: "onset earlier with KL (p < 0.05)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.05,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::Accuracy,
+            text: "accuracy higher with KL (p < 0.001)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.001,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::TotalAssistance,
+            text: "total assistance higher with KL (paper: slightly, not significantly)",
+            scheme: Some(SelectionScheme::Kl),
+            alpha: 0.05,
+            significant: false,
+        },
+    ],
+};
 
 #[cfg(test)]
 mod tests {

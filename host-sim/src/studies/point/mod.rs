@@ -3,12 +3,14 @@
 
 pub mod ticks;
 
+use crate::engine::catalog::Metric;
 use crate::engine::catalog::{Condition, Group};
 use crate::engine::config::StudyConfig;
-use crate::engine::episode::{Episode, Outcome, narrow, run_episode_in};
+use crate::engine::episode::{Episode, LinkPool, narrow, run_episode_in};
+use crate::engine::layout::{ALPHA, Claim, Layout, Unpaired};
+use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
-use crate::render::report::{self, Layout};
 use intent_core::rotation::{exp_so3, mul3};
 use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
 use nalgebra::{Vector2, Vector3};
@@ -130,7 +132,7 @@ pub struct PointStudy {
     pub config: StudyConfig,
     /// The emulated boards the controller runs on; in this process when
     /// `None`.
-    pub board: Option<std::sync::Arc<crate::board::hil::Boards>>,
+    pub board: Option<std::sync::Arc<dyn LinkPool<PointRobot>>>,
 }
 
 impl PointStudy {
@@ -173,7 +175,7 @@ impl Study for PointStudy {
     type Trial = TrialSetup;
 
     fn layout(&self) -> &'static Layout {
-        &report::POINT_LAYOUT
+        &POINT_LAYOUT
     }
 
     fn groups(&self) -> Vec<Group> {
@@ -250,11 +252,8 @@ impl Study for PointStudy {
         let c = &self.config;
         let on_board = self.board.as_ref().map_or(String::new(), |b| {
             format!(
-                " The controller ran in f32 on an emulated {} ({}, QEMU `{}`), fed over its {}; mode selection sliced to {} projection steps per tick.",
-                b.target.cpu(),
-                b.target.triple(),
-                b.target.machine(),
-                b.target.uart(),
+                " The controller ran in f32 on {}; mode selection sliced to {} projection steps per tick.",
+                b.describe(),
                 c.controller.selection_budget
             )
         });
@@ -274,11 +273,51 @@ impl Study for PointStudy {
     }
 }
 
+/// The point-robot study (paper §VI-A).
+pub const POINT_LAYOUT: Layout = Layout {
+    title: "Point-robot study: intent disambiguation",
+    group_column: "space",
+    group_key: "spaces",
+    descriptor_columns: &["mode_set", "intended_goal"],
+    trials_file: "trials.csv",
+    summary_file: "summary.json",
+    report_file: "report.md",
+    paper_figures: ["fig3_onset", "fig4_total_assistance", "fig5_accuracy"],
+    success_figure: "success_rate",
+    time_figure: "time_to_goal",
+    unpaired: Unpaired::TukeyKramer,
+    claims_section: "§VI-A",
+    claims: &[
+        Claim {
+            metric: Metric::Onset,
+            text: "assistance begins earlier with disambiguation than with GRD (Fig. 3)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::TotalAssistance,
+            text: "total assistance is higher with disambiguation than with GRD (Fig. 4)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+        Claim {
+            metric: Metric::Accuracy,
+            text: "inference is more accurate with disambiguation than with GRD (Fig. 5)",
+            scheme: None,
+            alpha: ALPHA,
+            significant: true,
+        },
+    ],
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::engine::config::{Preset, StudyConfig};
-    use crate::engine::episode::{ONSET_NEVER, run_episode};
+    use crate::engine::episode::run_episode;
+    use crate::engine::outcome::ONSET_NEVER;
 
     #[test]
     fn seeds_depend_on_every_input() {
@@ -352,12 +391,12 @@ mod tests {
         for k in 0..6 {
             d[k] = 0.01;
         }
-        let old = crate::engine::episode::StopRule::Absolute { distance: 0.02 };
+        let old = crate::engine::outcome::StopRule::Absolute { distance: 0.02 };
         assert!(!old.reached(&d, 1.0, Space::Se3));
         assert!(study_stop().reached(&d, 1.0, Space::Se3));
     }
 
-    fn study_stop() -> crate::engine::episode::StopRule {
+    fn study_stop() -> crate::engine::outcome::StopRule {
         StudyConfig::preset(Preset::Paper).world.stop
     }
 

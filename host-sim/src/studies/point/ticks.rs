@@ -15,7 +15,8 @@
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group};
 use crate::engine::config::Precision;
-use crate::engine::episode::{Episode, Outcome, TickRecord, narrow, narrow_episode, run_episode};
+use crate::engine::episode::{Episode, TickRecord, narrow, narrow_episode, run_episode};
+use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
 use crate::render::output::Artifact;
 use crate::studies::point::{PointStudy, TrialSetup};
