@@ -4,7 +4,7 @@
 #![no_main]
 
 use host_sim::studies::arm::ArmConfig;
-use host_sim::engine::config::{Preset, StudyConfig};
+use host_sim::studies::point::config::{Preset, StudyConfig};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

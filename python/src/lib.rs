@@ -9,7 +9,7 @@
 
 use host_sim::analysis::analyse;
 use host_sim::engine::catalog::{Condition, Group, Task};
-use host_sim::engine::config::{Precision, Preset, SpaceName, StudyConfig};
+use host_sim::engine::config::Precision;
 use host_sim::engine::episode::{InProcess, Stepper, narrow};
 use host_sim::engine::outcome::Outcome;
 use host_sim::engine::user::SimulatedUser;
@@ -17,6 +17,7 @@ use host_sim::engine::{Study, run_study};
 use host_sim::render::report::summary_json;
 use host_sim::studies::arm::{ArmConfig, ArmStudy};
 use host_sim::studies::point::PointStudy;
+use host_sim::studies::point::config::{Preset, SpaceName, StudyConfig};
 use intent_core::arm::{Joints, mico};
 use intent_core::frame::decode_frame;
 use intent_core::trace::{Running, TraceFrame, TraceHeader, TraceRobot, TraceState};

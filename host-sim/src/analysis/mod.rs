@@ -2,6 +2,7 @@
 //! success rates, the unpaired tests SPEC §6 and §7 ask for, and the paired
 //! tests the design calls for (every condition runs on every trial).
 
+pub mod effects;
 pub mod stats;
 
 use crate::analysis::stats::{

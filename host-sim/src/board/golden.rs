@@ -5,11 +5,11 @@
 use crate::board::hil::{TraceModel, frame_bytes, header};
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group, Task};
-use crate::engine::config::{Preset, StudyConfig};
 use crate::engine::episode::{Episode, narrow, narrow_episode, run_episode};
 use crate::engine::user::SimulatedUser;
 use crate::studies::arm::{ArmConfig, ArmStudy};
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, anyhow};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::trace::{TraceEnd, TraceFrame, TraceTick};

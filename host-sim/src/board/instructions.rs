@@ -7,9 +7,9 @@
 
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group};
-use crate::engine::config::{Preset, StudyConfig};
 use crate::studies::arm::{ArmConfig, ArmStudy};
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, anyhow};
 use intent_core::selection::{SelectionContext, SelectionJob};
 use intent_core::{

@@ -2,9 +2,9 @@
 //! both studies, through the same engine the studies use.
 
 use crate::engine::Study;
-use crate::engine::config::{Preset, StudyConfig};
 use crate::studies::arm::{ArmConfig, ArmStudy};
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::Result;
 use rayon::prelude::*;
 use std::time::Instant;

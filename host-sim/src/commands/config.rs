@@ -1,6 +1,6 @@
 //! `host-sim config`: prints a configuration.
 
-use crate::engine::config::{Preset, StudyConfig};
+use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, bail};
 
 /// Flags of `config`.

@@ -6,10 +6,11 @@
 
 use super::study;
 use crate::board::hil::{Boards, SELECTION_BUDGET, Target};
-use crate::engine::config::{Precision, Preset, SpaceName};
+use crate::engine::config::Precision;
 use crate::engine::episode::LinkPool;
 use crate::render::output::Artifact;
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, SpaceName};
 use anyhow::{Result, bail};
 use intent_core::PointRobot;
 use std::path::PathBuf;

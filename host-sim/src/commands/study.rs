@@ -1,7 +1,7 @@
 //! `host-sim study`: the point-robot study (the default command).
 
-use crate::engine::config::{Preset, SpaceName, StudyConfig};
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, SpaceName, StudyConfig};
 use anyhow::{Result, bail};
 use intent_core::Space;
 use std::path::PathBuf;

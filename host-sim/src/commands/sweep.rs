@@ -3,8 +3,10 @@
 
 use crate::engine::config::{parse_table, read_text};
 use crate::render::output::{BASE_ESTIMATE, OutputDir};
+use crate::sweep::grid::{DEFAULT_MAX_CELLS, Grid, parse_shard};
+use crate::sweep::run::run_units;
 use crate::sweep::shard::{read_shards, shard_artifacts};
-use crate::sweep::{DEFAULT_MAX_CELLS, Grid, coverage, outputs, parse_shard, run_units};
+use crate::sweep::{coverage, outputs};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

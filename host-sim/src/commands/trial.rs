@@ -1,10 +1,10 @@
 //! `host-sim trial`: one trial under every condition, drawn as the paper's
 //! Fig. 2, with every tick logged (`ticks.csv`, `trial.json`).
 
-use crate::engine::config::{Preset, SpaceName, StudyConfig};
 use crate::render::figure;
 use crate::render::output::{Artifact, OutputDir};
 use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, SpaceName, StudyConfig};
 use crate::studies::point::ticks;
 use anyhow::Result;
 use std::path::PathBuf;

@@ -1,10 +1,11 @@
 //! A sweep's report and figure: each factor level's marginal effect on
 //! success against GRD, and the two-factor interactions that matter most.
 
+use crate::analysis::effects::{differences, mean_ci, success};
 use crate::engine::Record;
 use crate::engine::catalog::Condition;
 use crate::render::figure::{BoxData, BoxGroup, Figure, Kind};
-use crate::sweep::{Grid, differences, level_text, mean_ci, success};
+use crate::sweep::grid::{Grid, level_text};
 use std::fmt::Write as _;
 
 /// Per factor level and scheme: the paired success difference against GRD

@@ -11,13 +11,14 @@
 //! exactly once, in order.
 
 use crate::engine::catalog::{Condition, Group};
-use crate::engine::config::StudyConfig;
 use crate::engine::outcome::Outcome;
 use crate::engine::{Record, Study};
 use crate::render::output::Artifact;
 use crate::render::provenance::{Build, RECORD_FORMAT, sha256_hex};
 use crate::studies::point::PointStudy;
-use crate::sweep::{CellRecord, Grid, studies};
+use crate::studies::point::config::StudyConfig;
+use crate::sweep::grid::Grid;
+use crate::sweep::run::{CellRecord, studies};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;

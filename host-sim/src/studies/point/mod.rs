@@ -1,16 +1,17 @@
 //! The point-robot study (paper §V-B, SPEC §6): trial randomisation
 //! (Table I) in R2, R3, SE(2) and SE(3), run through the experiment engine.
 
+pub mod config;
 pub mod ticks;
 
 use crate::engine::catalog::Metric;
 use crate::engine::catalog::{Condition, Group};
-use crate::engine::config::StudyConfig;
 use crate::engine::episode::{Episode, LinkPool, narrow, run_episode_in};
 use crate::engine::layout::{ALPHA, Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
 use crate::engine::{Settings, Study, TrialInfo, trial_seed};
+use crate::studies::point::config::StudyConfig;
 use intent_core::rotation::{exp_so3, mul3};
 use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
 use nalgebra::{Vector2, Vector3};
@@ -315,9 +316,9 @@ pub const POINT_LAYOUT: Layout = Layout {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::config::{Preset, StudyConfig};
     use crate::engine::episode::run_episode;
     use crate::engine::outcome::ONSET_NEVER;
+    use crate::studies::point::config::{Preset, StudyConfig};
 
     #[test]
     fn seeds_depend_on_every_input() {

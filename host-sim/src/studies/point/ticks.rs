@@ -382,7 +382,7 @@ pub fn trial_artifacts(study: &PointStudy, space: Space, index: u32) -> Result<V
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::config::{Preset, StudyConfig};
+    use crate::studies::point::config::{Preset, StudyConfig};
     use intent_core::blend::blend;
 
     fn study(precision: Precision) -> PointStudy {
