@@ -5,7 +5,7 @@ use super::verdict::*;
 use crate::analysis::GroupStats;
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Metric};
-use crate::engine::layout::{ALPHA, Unpaired};
+use crate::engine::layout::{ALPHA, Layout, Unpaired};
 use std::fmt::Write;
 
 pub(super) fn yes(b: bool) -> &'static str {
@@ -27,8 +27,20 @@ pub fn report_md<S: Study>(
     let layout = study.layout();
     let conditions = study.conditions();
     let mut r = String::new();
+    title(&mut r, layout, &study.protocol(), seconds, &conditions);
+    success_section(&mut r, layout, stats);
+    claims_section(&mut r, layout, stats, &conditions);
+    adaptive_section(&mut r, layout, stats);
+    stall_aware_section(&mut r, layout, stats, &conditions);
+    sensitivity_section(&mut r, layout, sensitivity);
+    metrics_section(&mut r, stats);
+    r
+}
+
+/// Title, protocol and conditions.
+fn title(r: &mut String, layout: &Layout, protocol: &str, seconds: f64, conditions: &[Condition]) {
     let _ = writeln!(r, "# {}\n", layout.title);
-    let _ = writeln!(r, "{} {seconds:.1} s wall time.\n", study.protocol());
+    let _ = writeln!(r, "{} {seconds:.1} s wall time.\n", protocol);
     let _ = writeln!(
         r,
         "Conditions: {}. `USER` (when present) is the no-assistance control: the user alone on GRD's mode switching, alpha = 0.\n",
@@ -38,7 +50,10 @@ pub fn report_md<S: Study>(
             .collect::<Vec<_>>()
             .join(", ")
     );
+}
 
+/// Success, its intervals and McNemar tests, time to goal, chance level.
+fn success_section(r: &mut String, layout: &Layout, stats: &[GroupStats]) {
     let _ = writeln!(r, "## Success and time to goal\n");
     let _ = writeln!(
         r,
@@ -74,7 +89,10 @@ pub fn report_md<S: Study>(
         let _ = write!(r, " {} {:.3};", g.group.title(), g.chance_accuracy);
     }
     let _ = writeln!(r, "\n");
+}
 
+/// The paper's claims: the paired and the unpaired verdict on each.
+fn claims_section(r: &mut String, layout: &Layout, stats: &[GroupStats], conditions: &[Condition]) {
     let _ = writeln!(r, "## The paper's claims ({})\n", layout.claims_section);
     let unpaired_name = match layout.unpaired {
         Unpaired::TukeyKramer => "Kruskal-Wallis, then Tukey-Kramer on mean ranks",
@@ -92,8 +110,8 @@ pub fn report_md<S: Study>(
     let _ = writeln!(r, "|---|---|---|---|---|---|");
     for claim in layout.claims {
         for g in stats {
-            let p = paired_verdict(claim, g, &conditions);
-            let u = unpaired_verdict(claim, g, &conditions, layout.unpaired);
+            let p = paired_verdict(claim, g, conditions);
+            let u = unpaired_verdict(claim, g, conditions, layout.unpaired);
             let _ = writeln!(
                 r,
                 "| {} | {} | {} | {} | {} | {} |",
@@ -107,7 +125,10 @@ pub fn report_md<S: Study>(
         }
     }
     let _ = writeln!(r);
+}
 
+/// ADA against GRD, where ADA runs.
+fn adaptive_section(r: &mut String, layout: &Layout, stats: &[GroupStats]) {
     let verdicts: Vec<_> = stats
         .iter()
         .filter_map(|g| adaptive_verdict(g).map(|v| (g, v)))
@@ -136,13 +157,21 @@ pub fn report_md<S: Study>(
         }
         let _ = writeln!(r);
     }
+}
 
+/// The stall-aware schemes against GRD, where they run.
+fn stall_aware_section(
+    r: &mut String,
+    layout: &Layout,
+    stats: &[GroupStats],
+    conditions: &[Condition],
+) {
     let stall_aware: Vec<_> = stats
         .iter()
         .flat_map(|g| {
-            study
-                .conditions()
-                .into_iter()
+            conditions
+                .iter()
+                .copied()
                 .filter(|c| c.stall_aware())
                 .filter_map(move |c| verdict_against_grd(g, c, true).map(|v| (g, c, v)))
         })
@@ -171,7 +200,10 @@ pub fn report_md<S: Study>(
         }
         let _ = writeln!(r);
     }
+}
 
+/// The sensitivity grid's variants, when there are any.
+fn sensitivity_section(r: &mut String, layout: &Layout, sensitivity: &[Sensitivity]) {
     if !sensitivity.is_empty() {
         let _ = writeln!(r, "## Sensitivity\n");
         let _ = writeln!(
@@ -224,7 +256,10 @@ pub fn report_md<S: Study>(
         }
         let _ = writeln!(r);
     }
+}
 
+/// Every metric per group: summaries and the signed-rank test against GRD.
+fn metrics_section(r: &mut String, stats: &[GroupStats]) {
     let _ = writeln!(
         r,
         "## Every metric\n\nOnset (fraction, 1.0 = never), onset_s (s, the protocol's full duration when never), time to goal and mode switches: lower is better. Total assistance and accuracy: higher is better. Time to goal is summarised over reached trials; in the tests an unreached trial ranks behind every reached one.\n"
@@ -281,5 +316,4 @@ pub fn report_md<S: Study>(
         }
         let _ = writeln!(r);
     }
-    r
 }
