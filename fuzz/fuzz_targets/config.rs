@@ -3,7 +3,7 @@
 //! error; nothing panics.
 #![no_main]
 
-use host_sim::studies::arm::ArmConfig;
+use host_sim::studies::arm::config::ArmConfig;
 use host_sim::studies::point::config::{Preset, StudyConfig};
 use libfuzzer_sys::fuzz_target;
 

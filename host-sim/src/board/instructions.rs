@@ -7,7 +7,8 @@
 
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group};
-use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::arm::ArmStudy;
+use crate::studies::arm::config::ArmConfig;
 use crate::studies::point::PointStudy;
 use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, anyhow};

@@ -1,6 +1,7 @@
 //! `host-sim arm`: the robotic-arm study.
 
-use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::arm::ArmStudy;
+use crate::studies::arm::config::ArmConfig;
 use anyhow::Result;
 use std::path::PathBuf;
 

@@ -2,7 +2,8 @@
 //! both studies, through the same engine the studies use.
 
 use crate::engine::Study;
-use crate::studies::arm::{ArmConfig, ArmStudy};
+use crate::studies::arm::ArmStudy;
+use crate::studies::arm::config::ArmConfig;
 use crate::studies::point::PointStudy;
 use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::Result;
