@@ -5,11 +5,14 @@
 //! study's, plus `hil.json` with the boards' loop counters.
 
 use super::study;
-use crate::config::{Precision, Preset, SpaceName};
-use crate::hil::{Boards, SELECTION_BUDGET, Target};
-use crate::output::Artifact;
-use crate::point::PointStudy;
+use crate::board::hil::{Boards, SELECTION_BUDGET, Target};
+use crate::engine::config::Precision;
+use crate::engine::episode::LinkPool;
+use crate::render::output::Artifact;
+use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, SpaceName};
 use anyhow::{Result, bail};
+use intent_core::PointRobot;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -106,7 +109,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             image.display()
         );
     }
-    points.board = Some(Arc::clone(&boards));
+    let links: Arc<dyn LinkPool<PointRobot>> = boards.clone();
+    points.board = Some(links);
     let summary_boards = Arc::clone(&boards);
     let figures = a.figures;
     super::run_and_write_with(&points, &pool, dir, &a.out, quiet, &figures, move || {
@@ -115,7 +119,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             target: a.target,
             machine: a.target.machine(),
             uart: a.target.uart(),
-            icount: crate::hil::ICOUNT,
+            icount: crate::board::hil::ICOUNT,
             image: image.display().to_string(),
             selection_budget: a.selection_budget,
             boards: reports

@@ -10,14 +10,15 @@
 //! exactly its records, or whose records do not cover its unit range
 //! exactly once, in order.
 
-use crate::catalog::{Condition, Group};
-use crate::config::StudyConfig;
+use crate::engine::catalog::{Condition, Group};
+use crate::engine::outcome::Outcome;
 use crate::engine::{Record, Study};
-use crate::episode::Outcome;
-use crate::output::Artifact;
-use crate::point::PointStudy;
-use crate::provenance::{Build, RECORD_FORMAT, sha256_hex};
-use crate::sweep::{CellRecord, Grid, studies};
+use crate::render::output::Artifact;
+use crate::render::provenance::{Build, RECORD_FORMAT, sha256_hex};
+use crate::studies::point::PointStudy;
+use crate::studies::point::config::StudyConfig;
+use crate::sweep::grid::Grid;
+use crate::sweep::run::{CellRecord, studies};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -176,7 +177,7 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
     let info: ShardInfo = serde_json::from_value(value).map_err(|e| {
         anyhow!(
             "{d}: {SHARD_INFO} is damaged: {}",
-            crate::config::one_line(&e.to_string())
+            crate::engine::config::one_line(&e.to_string())
         )
     })?;
     let here = Build::current();

@@ -5,11 +5,12 @@
 //! nothing else (no start-up, no set-up, no output). `scripts/instructions`
 //! runs every case and compares the counts with the committed baseline.
 
-use crate::arm::{ArmConfig, ArmStudy};
-use crate::catalog::{Condition, Group};
-use crate::config::{Preset, StudyConfig};
 use crate::engine::Study;
-use crate::point::PointStudy;
+use crate::engine::catalog::{Condition, Group};
+use crate::studies::arm::ArmStudy;
+use crate::studies::arm::config::ArmConfig;
+use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, anyhow};
 use intent_core::selection::{SelectionContext, SelectionJob};
 use intent_core::{

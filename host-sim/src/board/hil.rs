@@ -1,12 +1,13 @@
 //! Hardware in the loop: the controller on an emulated Cortex-M board, the
 //! world here. Each [`BoardLink`] is one QEMU process running the
 //! firmware's `control-loop` image, its UART connected to a TCP socket on
-//! 127.0.0.1; the episode loop ([`crate::episode::drive`]) sends it one link
+//! 127.0.0.1; the episode loop ([`crate::engine::episode::drive`]) sends it one link
 //! frame per control period ([`intent_core::link`]) and integrates the
 //! answer. [`Boards`] is a pool of links, one per worker thread, so a study
 //! runs on the board through the same runner as in-process.
 
-use crate::episode::{ControlLink, Episode};
+use crate::engine::episode::{ControlLink, Episode, LinkPool};
+use crate::engine::outcome::Outcome;
 use anyhow::{Context, Result, anyhow, bail};
 use intent_core::arm::Arm;
 use intent_core::frame::{FrameBuffer, decode_frame, encode_frame};
@@ -169,7 +170,7 @@ impl BoardLink {
     pub fn start(target: Target, image: &Path) -> Result<Self> {
         let listener = TcpListener::bind("127.0.0.1:0").context("opening a local TCP port")?;
         let port = listener.local_addr()?.port();
-        let mut qemu = crate::reaper::spawn(
+        let mut qemu = crate::board::reaper::spawn(
             Process::new("qemu-system-arm")
                 .args(["-machine", target.machine(), "-cpu", target.cpu()])
                 .args(["-icount", ICOUNT, "-nographic", "-monitor", "none"])
@@ -298,7 +299,7 @@ impl Drop for BoardLink {
     fn drop(&mut self) {
         let _ = self.qemu.kill();
         let _ = self.qemu.wait();
-        crate::reaper::forget(self.qemu.id());
+        crate::board::reaper::forget(self.qemu.id());
     }
 }
 
@@ -323,6 +324,25 @@ impl<K: TraceModel<f32> + Clone> ControlLink<f32, K> for BoardLink {
             BoardFrame::Error(e) => bail!("the board rejected the tick: {e}"),
             other => bail!("the board answered a tick with {other:?}"),
         }
+    }
+}
+
+impl<K: TraceModel<f32> + Clone> LinkPool<K> for Boards {
+    fn lend(
+        &self,
+        f: &mut dyn FnMut(&mut dyn ControlLink<f32, K>) -> Result<Outcome>,
+    ) -> Result<Outcome> {
+        self.with_link(|link| f(link))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "an emulated {} ({}, QEMU `{}`), fed over its {}",
+            self.target.cpu(),
+            self.target.triple(),
+            self.target.machine(),
+            self.target.uart()
+        )
     }
 }
 
