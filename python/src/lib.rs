@@ -1020,7 +1020,7 @@ impl PointTrial {
             index,
             link,
             stepper,
-            user: SimulatedUser::new(study.config.world.user, None, trial.user_seed),
+            user: SimulatedUser::new(study.config.world.user, trial.idle, trial.user_seed),
             last: None,
             space,
             max_goals: study.config.world.max_goals,

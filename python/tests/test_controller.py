@@ -25,6 +25,7 @@ def test_golden_traces_replay_bit_for_bit_through_tick(golden_dir, precision):
     assert len(runs) > 100, "the golden file covers both studies and every scheme"
     ticks = 0
     arms = 0
+    presses = 0
     for run in runs:
         c = run["controller"]
         assert c.precision == precision
@@ -33,6 +34,7 @@ def test_golden_traces_replay_bit_for_bit_through_tick(golden_dir, precision):
             if "switch" in t:
                 # A mode-button press between two ticks: the same next mode.
                 assert c.request_switch() == t["switch"], f"run {run['id']}"
+                presses += 1
                 continue
             got = c.tick(t["user"], t["state"])
             exp = t["output"]
@@ -45,6 +47,7 @@ def test_golden_traces_replay_bit_for_bit_through_tick(golden_dir, precision):
             assert bits(got.distribution) == bits(exp.distribution), where
             ticks += 1
     assert arms > 0, "the arm runs are replayed too"
+    assert presses > 0, "the vertex-switching runs press the mode button"
     assert ticks > 10_000
 
 

@@ -6,14 +6,14 @@ use crate::board::hil::{TraceModel, frame_bytes, header};
 use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group, Task};
 use crate::engine::episode::{Episode, narrow, narrow_episode, run_episode};
-use crate::engine::user::SimulatedUser;
+use crate::engine::user::{SimulatedUser, UserModel};
 use crate::studies::arm::ArmStudy;
 use crate::studies::arm::config::ArmConfig;
 use crate::studies::point::PointStudy;
 use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, anyhow};
 use intent_core::arm::{Arm, Joints, mico};
-use intent_core::trace::{TraceEnd, TraceFrame, TraceTick};
+use intent_core::trace::{TraceEnd, TraceFrame, TraceSwitch, TraceTick};
 use intent_core::{PointRobot, ProjectionCommands, Real, SelectionScheme, Space};
 
 /// Every scheme a firmware may run, and the stall-aware ones the studies
@@ -33,6 +33,7 @@ struct Writer {
     out: Vec<u8>,
     runs: u16,
     ticks: u32,
+    presses: u32,
 }
 
 impl Writer {
@@ -42,6 +43,19 @@ impl Writer {
     }
 }
 
+/// A recorded trace file and what it holds.
+#[derive(Debug)]
+pub struct Recording {
+    /// The file's bytes.
+    pub bytes: Vec<u8>,
+    /// Runs.
+    pub runs: u16,
+    /// Ticks over all runs.
+    pub ticks: u32,
+    /// Mode-button presses over all runs.
+    pub presses: u32,
+}
+
 /// Records, in precision `R`, whole trials (cut at `ticks` ticks when given)
 /// of both studies, as COBS-framed, CRC-checked postcard frames:
 ///
@@ -49,15 +63,18 @@ impl Writer {
 ///   scheme, and under GRD-S and ADA-S (stall-aware);
 /// * ENT, KL and ADA with the sampled-user projection in R2 and SE(3);
 /// * every selection scheme, GRD-S and ADA-S on each arm task;
+/// * KL, GRD-S and ADA-S with the vertex-switching user (the mode button)
+///   in every space;
 ///
 /// each run once with whole mode selections and, when `budget > 0`, once
 /// more with selections sliced to `budget` projection steps per tick (the
 /// firmware's control loop). Returns the bytes, runs and ticks.
-pub fn record<R: Real>(ticks: Option<u16>, seed: u64, budget: u32) -> Result<(Vec<u8>, u16, u32)> {
+pub fn record<R: Real>(ticks: Option<u16>, seed: u64, budget: u32) -> Result<Recording> {
     let mut w = Writer {
         out: Vec::new(),
         runs: 0,
         ticks: 0,
+        presses: 0,
     };
     let budgets: &[u32] = if budget > 0 { &[0, budget] } else { &[0] };
     let mut config = StudyConfig::preset(Preset::Paper);
@@ -130,9 +147,68 @@ pub fn record<R: Real>(ticks: Option<u16>, seed: u64, budget: u32) -> Result<(Ve
             }
         }
     }
+    // Recorded last, so the runs above keep their ids.
+    record_switching::<R>(&mut w, &points, budgets)?;
     let (runs, total) = (w.runs, w.ticks);
     w.push::<R>(&TraceFrame::End(TraceEnd { runs, ticks: total }))?;
-    Ok((w.out, runs, total))
+    Ok(Recording {
+        bytes: w.out,
+        runs,
+        ticks: total,
+        presses: w.presses,
+    })
+}
+
+/// The mode button (SPEC §12): KL, GRD-S and ADA-S with the
+/// vertex-switching user, one trial per space, at each budget.
+fn record_switching<R: Real>(w: &mut Writer, points: &PointStudy, budgets: &[u32]) -> Result<()> {
+    // The paper user's speed (its step over one second).
+    let switching = UserModel::VertexSwitching {
+        speed: points.config.world.user.step(1.0),
+    };
+    for &budget in budgets {
+        for space in Space::ALL {
+            let setup = points.draw(Group::Space(space), 1)?;
+            // KL stalls in finished modes, so its user presses most.
+            for condition in [
+                Condition::Scheme(SelectionScheme::Kl),
+                Condition::StallAware(SelectionScheme::Greedy),
+                Condition::StallAware(SelectionScheme::Adaptive),
+            ] {
+                let mut ep64 = points.episode(&setup, condition);
+                ep64.config.selection_budget = budget;
+                let ep =
+                    narrow_episode::<R, _, _>(&ep64, PointRobot { space }, narrow(&setup.start)?)?;
+                let mut user = SimulatedUser::new(switching, None, setup.user_seed);
+                record_run(w, &ep, &mut user)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Only the mode-button runs of [`record`] (whole trials), as a complete
+/// trace file: for tests that need presses without recording everything.
+pub fn record_mode_button<R: Real>(seed: u64, budget: u32) -> Result<Recording> {
+    let mut w = Writer {
+        out: Vec::new(),
+        runs: 0,
+        ticks: 0,
+        presses: 0,
+    };
+    let mut config = StudyConfig::preset(Preset::Paper);
+    config.seed = seed;
+    let points = PointStudy::new(config);
+    let budgets: &[u32] = if budget > 0 { &[0, budget] } else { &[0] };
+    record_switching::<R>(&mut w, &points, budgets)?;
+    let (runs, total) = (w.runs, w.ticks);
+    w.push::<R>(&TraceFrame::End(TraceEnd { runs, ticks: total }))?;
+    Ok(Recording {
+        bytes: w.out,
+        runs,
+        ticks: total,
+        presses: w.presses,
+    })
 }
 
 /// Runs one episode through the studies' loop and records its header and
@@ -143,19 +219,26 @@ fn record_run<R: Real, K: TraceModel<R> + Clone>(
     user: &mut SimulatedUser,
 ) -> Result<()> {
     let mut ticks = Vec::new();
+    let mut presses = 0u32;
     run_episode(ep, user, false, |t| {
+        if let Some(mode) = t.pressed {
+            presses += 1;
+            ticks.push(TraceFrame::Switch(TraceSwitch { mode }));
+        }
         ticks.push(TraceFrame::Tick(TraceTick {
             user: *t.user,
             state: K::trace_state(t.state),
             output: *t.output,
         }));
     })?;
-    let n = u16::try_from(ticks.len()).map_err(|_| anyhow!("run too long for a trace"))?;
+    let n_ticks = ticks.len() - presses as usize;
+    let n = u16::try_from(n_ticks).map_err(|_| anyhow!("run too long for a trace"))?;
     w.push(&TraceFrame::Header(header(w.runs, ep, n)))?;
     for t in &ticks {
         w.push(t)?;
     }
-    w.ticks += ticks.len() as u32;
+    w.ticks += n_ticks as u32;
+    w.presses += presses;
     w.runs += 1;
     Ok(())
 }

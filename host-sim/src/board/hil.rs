@@ -325,6 +325,14 @@ impl<K: TraceModel<f32> + Clone> ControlLink<f32, K> for BoardLink {
             other => bail!("the board answered a tick with {other:?}"),
         }
     }
+
+    fn request_switch(&mut self) -> Result<usize> {
+        match self.request(&HostFrame::Switch)? {
+            BoardFrame::Switched { mode } => Ok(usize::from(mode)),
+            BoardFrame::Error(e) => bail!("the board refused the mode button: {e}"),
+            other => bail!("the board answered the mode button with {other:?}"),
+        }
+    }
 }
 
 impl<K: TraceModel<f32> + Clone> LinkPool<K> for Boards {

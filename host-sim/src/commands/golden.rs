@@ -28,10 +28,10 @@ pub fn run(a: Args) -> Result<()> {
     if a.ticks == Some(0) {
         bail!("--ticks must be at least 1");
     }
-    let (b32, runs32, t32) =
-        crate::board::golden::record::<f32>(a.ticks, a.seed, a.selection_budget)?;
-    let (b64, runs64, t64) =
-        crate::board::golden::record::<f64>(a.ticks, a.seed, a.selection_budget)?;
+    let r32 = crate::board::golden::record::<f32>(a.ticks, a.seed, a.selection_budget)?;
+    let r64 = crate::board::golden::record::<f64>(a.ticks, a.seed, a.selection_budget)?;
+    let (runs32, t32, p32, b32) = (r32.runs, r32.ticks, r32.presses, r32.bytes);
+    let (runs64, t64, p64, b64) = (r64.runs, r64.ticks, r64.presses, r64.bytes);
     let (n32, n64) = (b32.len(), b64.len());
     write_all(
         &a.out,
@@ -48,7 +48,7 @@ pub fn run(a: Args) -> Result<()> {
         ],
     )?;
     say!(
-        "golden: f32 {runs32} runs, {t32} ticks, {n32} bytes; f64 {runs64} runs, {t64} ticks, {n64} bytes -> {}",
+        "golden: f32 {runs32} runs, {t32} ticks, {p32} mode-button presses, {n32} bytes; f64 {runs64} runs, {t64} ticks, {p64} presses, {n64} bytes -> {}",
         a.out.display()
     );
     Ok(())

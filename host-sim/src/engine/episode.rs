@@ -46,6 +46,9 @@ pub struct TickRecord<'a, R: Real, K: Kinematics<R>> {
     pub state: &'a K::State,
     /// The controller's output.
     pub output: &'a TickOutput<R>,
+    /// The mode the user's mode-button press chose just before this tick,
+    /// if it pressed.
+    pub pressed: Option<u8>,
 }
 
 fn widen<R: Real>(d: &Command<R>) -> Command<f64> {
@@ -87,6 +90,9 @@ pub trait ControlLink<R: Real, K: Kinematics<R> + Clone> {
     fn start(&mut self, ep: &Episode<R, K>) -> Result<()>;
     /// One control period.
     fn tick(&mut self, user: &Command<R>, state: &K::State) -> Result<TickOutput<R>>;
+    /// The user pressed the mode button between two ticks
+    /// ([`Controller::request_switch`]); returns the new mode.
+    fn request_switch(&mut self) -> Result<usize>;
 }
 
 /// Controllers outside this process, each lent to one episode at a time:
@@ -134,6 +140,14 @@ impl<R: Real, K: Kinematics<R> + Clone> ControlLink<R, K> for InProcess<R, K> {
             .as_mut()
             .ok_or_else(|| anyhow!("tick before start"))?;
         c.tick(user, state).map_err(|e| anyhow!("{e}"))
+    }
+
+    fn request_switch(&mut self) -> Result<usize> {
+        let c = self
+            .0
+            .as_mut()
+            .ok_or_else(|| anyhow!("mode button before start"))?;
+        Ok(c.request_switch())
     }
 }
 
@@ -193,6 +207,7 @@ pub struct Stepper<R: Real, K: Kinematics<R> + Clone> {
     start_distance: f64,
     record: bool,
     out: Outcome,
+    pressed: Option<u8>,
 }
 
 impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
@@ -230,6 +245,7 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
                 path: Vec::new(),
             },
             ep,
+            pressed: None,
         };
         // The difference to the goal after a step is the next step's input.
         s.d = widen(&s.to_goal_in(&x)?);
@@ -314,6 +330,7 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
             user: u,
             state: &self.x,
             output: &tick,
+            pressed: self.pressed.take(),
         });
         let out = &mut self.out;
         out.steps += 1;
@@ -339,6 +356,20 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
             self.out.reached = true;
         }
         Ok(tick)
+    }
+
+    /// The user presses the mode button before the next tick: the
+    /// controller moves to the next mode, counted as a mode switch.
+    /// Refused once [`done`](Self::done).
+    pub fn press(&mut self, link: &mut dyn ControlLink<R, K>) -> Result<()> {
+        if self.done() {
+            return Err(anyhow!("the episode is over"));
+        }
+        let mode = link.request_switch()?;
+        self.mode_index = mode;
+        self.pressed = Some(u8::try_from(mode).map_err(|_| anyhow!("mode {mode} out of range"))?);
+        self.out.mode_switches += 1;
+        Ok(())
     }
 
     /// Whether the user is stuck: not at the goal, and every dimension of
@@ -372,8 +403,15 @@ pub fn drive<R: Real, K: Kinematics<R> + Clone>(
     mut observe: impl FnMut(TickRecord<'_, R, K>),
 ) -> Result<Outcome> {
     let mut s = Stepper::start(link, ep.clone(), record)?;
+    let dt = s.outcome().dt;
     while !s.done() {
-        let u: Command<R> = user.command(s.mode(), s.to_goal()).map(R::lit);
+        let u: Command<R> = if user.presses_button(s.mode(), s.to_goal(), dt) {
+            // The press takes the period: no motion on its tick.
+            s.press(link)?;
+            Command::zeros()
+        } else {
+            user.command(s.mode(), s.to_goal()).map(R::lit)
+        };
         s.step(link, &u, &mut observe)?;
     }
     let step = user.step(s.outcome().dt);

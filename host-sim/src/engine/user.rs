@@ -24,6 +24,15 @@ pub enum UserModel {
         /// Speed of each vertex component (m/s or rad/s).
         speed: f64,
     },
+    /// The paper's vertex user with a mode button (SPEC §12): when every
+    /// dimension of its mode is within one step (`speed * dt`) of the goal
+    /// it presses the button (the next mode, cyclically; that period sends
+    /// no motion) instead of oscillating. Reported beside the paper's user,
+    /// never instead of it.
+    VertexSwitching {
+        /// Speed of each vertex component (m/s or rad/s).
+        speed: f64,
+    },
     /// The vertex user who stops on a dimension within `deadband` of the
     /// goal (sends zero there) instead of oscillating across it.
     Deadband {
@@ -55,6 +64,10 @@ impl std::fmt::Display for UserModel {
                 f,
                 "the paper's vertex user ({speed} m/s or rad/s on every dimension of the mode)"
             ),
+            UserModel::VertexSwitching { speed } => write!(
+                f,
+                "the vertex user ({speed} m/s or rad/s) who presses the mode button when its mode is done"
+            ),
             UserModel::Deadband { speed, deadband } => write!(
                 f,
                 "the vertex user ({speed} m/s or rad/s) stopping within {deadband} of the goal on a dimension"
@@ -83,6 +96,7 @@ impl UserModel {
     pub fn step(&self, dt: f64) -> f64 {
         match *self {
             UserModel::Vertex { speed }
+            | UserModel::VertexSwitching { speed }
             | UserModel::Deadband { speed, .. }
             | UserModel::Noisy { speed, .. } => speed * dt,
         }
@@ -95,7 +109,7 @@ impl UserModel {
         let pos = |x: f64| x.is_finite() && x > 0.0 && x <= MAX_SPEED;
         let prob = |p: f64| p.is_finite() && (0.0..=1.0).contains(&p);
         match *self {
-            UserModel::Vertex { speed } if !pos(speed) => {
+            UserModel::Vertex { speed } | UserModel::VertexSwitching { speed } if !pos(speed) => {
                 anyhow::bail!("{key}.speed must be a positive number, at most {MAX_SPEED}")
             }
             UserModel::Deadband { speed, deadband }
@@ -170,6 +184,22 @@ impl SimulatedUser {
         self.model.step(dt)
     }
 
+    /// Whether the user presses the mode button this period instead of
+    /// commanding: only the switching user, when every dimension of `mode`
+    /// is within one step (`speed * dt`) of the goal. An idle draw is not
+    /// taken on such a period.
+    pub fn presses_button(&self, mode: ControlMode, to_goal: &Command<f64>, dt: f64) -> bool {
+        match self.model {
+            UserModel::VertexSwitching { speed } => {
+                // The same tolerance as the stall judgement: a user within
+                // one step, to rounding, is done with the dimension.
+                let step = speed * dt * (1.0 + 1e-9);
+                mode.dims().all(|k| to_goal[k].abs() <= step)
+            }
+            _ => false,
+        }
+    }
+
     /// The command in `mode` given the task-space difference to the intended
     /// goal.
     pub fn command(&mut self, mode: ControlMode, to_goal: &Command<f64>) -> Command<f64> {
@@ -180,7 +210,7 @@ impl SimulatedUser {
             return u;
         }
         match self.model {
-            UserModel::Vertex { speed } => {
+            UserModel::Vertex { speed } | UserModel::VertexSwitching { speed } => {
                 for k in mode.dims() {
                     u[k] = if to_goal[k] >= 0.0 { speed } else { -speed };
                 }
@@ -268,6 +298,24 @@ mod tests {
         let mode = ControlMode::from_dims(&[0, 1]).unwrap();
         let u = user.command(mode, &delta(&[-0.3, 0.005]));
         assert_eq!(u.as_slice(), &[-0.2, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn the_switching_user_presses_only_when_its_mode_is_done() {
+        // speed 0.2, dt 0.1: one step is 0.02. Mode {x, y}: y is 0.05 away,
+        // so no press; once both are within 0.02 (0.02 itself included), a
+        // press. The paper's user never presses.
+        let switching = SimulatedUser::new(UserModel::VertexSwitching { speed: 0.2 }, None, 0);
+        let paper = SimulatedUser::new(UserModel::paper(0.2), None, 0);
+        let mode = ControlMode::from_dims(&[0, 1]).unwrap();
+        assert!(!switching.presses_button(mode, &delta(&[0.01, 0.05, 0.5]), 0.1));
+        assert!(switching.presses_button(mode, &delta(&[-0.01, 0.02, 0.5]), 0.1));
+        assert!(!paper.presses_button(mode, &delta(&[0.0, 0.0, 0.0]), 0.1));
+        // Otherwise it commands as the paper's user does.
+        let mut s = switching;
+        let mut p = paper;
+        let d = delta(&[-0.3, 0.005, 1.0]);
+        assert_eq!(s.command(mode, &d), p.command(mode, &d));
     }
 
     #[test]

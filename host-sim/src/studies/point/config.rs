@@ -45,6 +45,12 @@ pub struct WorldConfig {
     pub stop: StopRule,
     /// The simulated user.
     pub user: UserModel,
+    /// Idle time (a robustness variant, SPEC §12): each trial draws a
+    /// probability uniformly from `[low, high]` with which the user sends
+    /// nothing on a period. None by default: the paper's user commands at
+    /// all times.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub idle: Option<[f64; 2]>,
     /// The mode sets of Table II, one-based dimensions as in the paper.
     pub mode_sets: ModeSetTable,
 }
@@ -243,6 +249,7 @@ impl StudyConfig {
                     rotation: 0.02,
                 },
                 user: UserModel::paper(0.2),
+                idle: None,
                 mode_sets: ModeSetTable::table_ii(),
             },
             controller: ControllerSection {
@@ -420,6 +427,13 @@ impl StudyConfig {
         w.stop.validate("world.stop", w.workspace)?;
         validate_dt("controller.dt", self.controller.dt)?;
         w.user.validate("world.user")?;
+        if let Some([low, high]) = w.idle
+            && !(low.is_finite() && high.is_finite() && 0.0 <= low && low <= high && high <= 1.0)
+        {
+            bail!(
+                "world.idle must be [low, high] with 0 <= low <= high <= 1 (got [{low}, {high}])"
+            );
+        }
         validate_schemes(&self.schemes)?;
         validate_stall_aware(&self.stall_aware_schemes)?;
         for (i, sp) in self.spaces.iter().enumerate() {

@@ -41,6 +41,8 @@ pub struct TrialSetup {
     pub user_seed: u64,
     /// Seed of the controller's sampled-user projection.
     pub sampling_seed: u64,
+    /// The user's idle probability, when the world has idle time.
+    pub idle: Option<f64>,
 }
 
 fn random_pose(rng: &mut ChaCha8Rng, space: Space, half: f64) -> Pose<f64> {
@@ -122,6 +124,17 @@ impl TrialSetup {
             initial_mode,
             user_seed: trial_seed(config.seed, Group::Space(space), index, 1),
             sampling_seed: trial_seed(config.seed, Group::Space(space), index, 2),
+            // Its own stream, so a world without idle time draws nothing
+            // and every other draw stays where it was.
+            idle: w.idle.map(|[low, high]| {
+                let mut r = ChaCha8Rng::seed_from_u64(trial_seed(
+                    config.seed,
+                    Group::Space(space),
+                    index,
+                    3,
+                ));
+                r.random_range(low..=high)
+            }),
         })
     }
 }
@@ -214,7 +227,7 @@ impl Study for PointStudy {
     }
 
     fn run(&self, t: &TrialSetup, condition: Condition, record: bool) -> anyhow::Result<Outcome> {
-        let mut user = SimulatedUser::new(self.config.world.user, None, t.user_seed);
+        let mut user = SimulatedUser::new(self.config.world.user, t.idle, t.user_seed);
         let ep = self.episode(t, condition);
         let f32_model = || Ok((PointRobot { space: t.space }, narrow(&t.start)?));
         run_episode_in(
@@ -415,7 +428,7 @@ mod tests {
         assert!(matches!(setup.inference, Inference::Dnf(_)));
         let goal = setup.goals.poses()[setup.intended];
         let kl = study.episode(&setup, Condition::Scheme(SelectionScheme::Kl));
-        let mut user = SimulatedUser::new(study.config.world.user, None, setup.user_seed);
+        let mut user = SimulatedUser::new(study.config.world.user, setup.idle, setup.user_seed);
         let mut ticks = Vec::new();
         let o = run_episode(&kl, &mut user, false, |t| {
             ticks.push((

@@ -120,6 +120,11 @@ fn log_in<R: Real>(
         if failure.is_some() {
             return;
         }
+        // A mode-button press just before the tick changed the mode it
+        // ran in.
+        if let Some(m) = r.pressed {
+            mode = m;
+        }
         let out = r.output;
         match autonomy_command(ep, r.state, usize::from(out.goal)) {
             Ok(u_r) => ticks.push(Tick {
@@ -157,7 +162,7 @@ fn log_in<R: Real>(
 /// precision, same user seed), logging every tick. Not for a study whose
 /// controller runs on a board.
 pub fn log_run(study: &PointStudy, setup: &TrialSetup, condition: Condition) -> Result<Logged> {
-    let mut user = SimulatedUser::new(study.config.world.user, None, setup.user_seed);
+    let mut user = SimulatedUser::new(study.config.world.user, setup.idle, setup.user_seed);
     let ep = study.episode(setup, condition);
     let (outcome, ticks, end) = match study.config.precision {
         Precision::F64 => log_in(&ep, &mut user)?,
