@@ -106,7 +106,9 @@ mod target {
                 let Ok((mut c, x, u)) = budget_scenario(scheme, budget) else {
                     fail("stress scenario rejected");
                 };
-                // 12 ticks cover a whole HEU selection (240 steps) in slices of 20.
+                // 12 ticks: whole selections, or in slices of SELECTION_BUDGET
+                // (10) the first 120 of HEU's 240 steps; no sliced tick does
+                // more than 10 steps, whichever part of a selection it runs.
                 for _ in 0..12 {
                     let t0 = clock::now();
                     let _ = c.tick(&u, &x);

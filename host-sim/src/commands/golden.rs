@@ -12,7 +12,7 @@ pub struct Args {
     #[arg(long)]
     pub ticks: Option<u16>,
     /// Projection steps per tick of the sliced runs (0: none); the
-    /// firmware's control loop runs with 20.
+    /// firmware's control loop runs with 10.
     #[arg(long, default_value_t = crate::hil::SELECTION_BUDGET)]
     pub selection_budget: u32,
     /// Seed of the recorded trials.
