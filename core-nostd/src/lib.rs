@@ -144,8 +144,8 @@ pub use pose::{GoalSet, HeldCommand, Kinematics, PointRobot, Pose, PoseError, Sp
 pub use real::Real;
 pub use sampling::ProjectionCommands;
 pub use selection::{
-    InformationMetric, ModeChoice, Projection, SelectionError, SelectionParams, SelectionScheme,
-    select_mode, select_mode_seeded,
+    InformationMetric, ModeChoice, SelectionError, SelectionParams, SelectionScheme, select_mode,
+    select_mode_seeded,
 };
 
 /// The most goals the core holds (the studies use up to 6).

@@ -6,8 +6,8 @@
 use fuzz_input::Input;
 use intent_core::selection::{SelectionContext, SelectionJob};
 use intent_core::{
-    ControlMode, GoalDistribution, GoalSet, MAX_DIMS, MAX_GOALS, ModeSet, PointRobot, Pose,
-    Projection, Space, select_mode_seeded,
+    ControlMode, GoalDistribution, GoalSet, MAX_DIMS, MAX_GOALS, ModeSet, PointRobot, Pose, Space,
+    select_mode_seeded,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -47,24 +47,6 @@ fuzz_target!(|data: &[u8]| {
     let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
     let seed = input.u64();
     let current = input.u8() as usize % modes.len();
-    let proj = Projection {
-        kinematics: &robot,
-        goals: &goals,
-        inference: &config.inference,
-        dt: config.dt,
-        p: &p,
-        state: &start,
-        weights: None,
-    };
-    let one = select_mode_seeded(
-        &proj,
-        config.scheme,
-        &config.selection,
-        &modes,
-        current,
-        &scale,
-        seed,
-    );
     let ctx = SelectionContext {
         kinematics: &robot,
         goals: &goals,
@@ -75,6 +57,7 @@ fuzz_target!(|data: &[u8]| {
         greedy_scale: &scale,
         weights: None,
     };
+    let one = select_mode_seeded(&ctx, config.scheme, &p, &start, current, seed);
     let budget = 1 + u32::from(input.u8() % 16);
     let mut job = SelectionJob::new(config.scheme, p, start, current, seed);
     let sliced = loop {

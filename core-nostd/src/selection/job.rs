@@ -1,0 +1,206 @@
+//! The one executor of selection plans: [`SelectionJob`].
+
+use super::plan::mask;
+use super::schemes::{Catalog, projection_steps, rollouts};
+use super::{
+    ModeChoice, Plan, Rollout, SelectionContext, SelectionParams, SelectionScheme, Snapshot, choose,
+};
+use crate::pose::Kinematics;
+use crate::sampling::SplitMix64;
+use crate::{GoalDistribution, MAX_MODES, ModeSet, Real};
+
+/// A mode selection that can be run in slices: each call to
+/// [`run`](Self::run) does at most `budget` projection steps (one inference
+/// update and one kinematics step each) and returns the choice once all are
+/// done. The arithmetic and its order are those of
+/// [`select_mode`](super::select_mode) (which is this job run in one slice),
+/// so slicing never changes the result.
+///
+/// The job knows no scheme: [`run`](Self::run) executes the scheme's plan
+/// from the [`Catalog`], and [`run_plan`](Self::run_plan) any [`Plan`]. It
+/// walks the plan's rollouts in order (group by group), starting each from
+/// the snapshot, and adds each finished rollout's value to its group's
+/// total; after the last one the plan scores the modes, the modes that are
+/// not candidates score NaN, and the tie rule chooses. A slice ends when the
+/// budget runs out, wherever a rollout is; the choice is returned in the
+/// slice that finishes the last rollout (GRD's, with none, in the first).
+/// All state is inline (no heap), and a call does at most `budget` steps
+/// plus a fixed amount of work per rollout it passes.
+///
+/// ```
+/// use intent_core::*;
+/// use intent_core::selection::{SelectionContext, SelectionJob};
+/// use nalgebra::Vector2;
+/// let goals = GoalSet::new(&[Pose::R2(Vector2::new(0.5, 0.3)), Pose::R2(Vector2::new(0.5, -0.3))]).unwrap();
+/// let state = Pose::R2(Vector2::new(0.0, 0.0));
+/// let p = GoalDistribution::uniform(2).unwrap();
+/// let (inference, params, modes) = (Inference::paper_dnf(), SelectionParams::paper(), ModeSet::singles(2).unwrap());
+/// let ctx = SelectionContext { kinematics: &PointRobot { space: Space::R2 }, goals: &goals,
+///     inference: &inference, dt: 0.1, params: &params, modes: &modes, greedy_scale: &[[1.0; 6]; 8],
+///     weights: None };
+/// let mut job = SelectionJob::new(SelectionScheme::Kl, p, state, 0, 0);
+/// let mut slices = 1;
+/// let choice = loop {
+///     if let Some(c) = job.run(&ctx, 7) { break c; }
+///     slices += 1;
+/// };
+/// assert_eq!(choice.mode, 1);
+/// assert_eq!(slices, 6); // 2 modes x 2 vertices x 10 steps in slices of 7
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct SelectionJob<R: Real, S: Copy> {
+    scheme: SelectionScheme,
+    current: usize,
+    p0: GoalDistribution<R>,
+    x0: S,
+    /// Bit `i`: mode `i` is scored; the others are not projected and score
+    /// NaN, which never wins (SPEC §12's candidates).
+    candidates: u16,
+    /// The plan's group under way.
+    group: usize,
+    /// The rollout under way in the group.
+    index: usize,
+    /// The one rollout under way: a rollout is its own unit of state (see
+    /// [`Rollout`]), so an evaluator of several at once would keep one per
+    /// lane here.
+    rollout: Rollout<R, S>,
+    /// Each group's sum of values so far.
+    totals: [R; MAX_MODES],
+    /// The sampled-user projection's generator.
+    rng: SplitMix64,
+}
+
+impl<R: Real, S: Copy> SelectionJob<R, S> {
+    /// A selection from `p(t_a) = p0` and `x_r(t_a) = x0`, with `current` the
+    /// mode in use; `seed` seeds the sampled-user projection's generator.
+    pub fn new(
+        scheme: SelectionScheme,
+        p0: GoalDistribution<R>,
+        x0: S,
+        current: usize,
+        seed: u64,
+    ) -> Self {
+        Self {
+            scheme,
+            current,
+            p0,
+            x0,
+            candidates: u16::MAX,
+            group: 0,
+            index: 0,
+            rollout: Rollout::new(p0, x0),
+            totals: [R::zero(); MAX_MODES],
+            rng: SplitMix64::new(seed),
+        }
+    }
+
+    /// The same job scoring only the modes of `candidates` (bit `i` for
+    /// mode `i`, as [`SettleFilter::candidates`](crate::settle::SettleFilter::candidates)
+    /// gives them); the others are not projected. With every bit set it is
+    /// the job [`new`](Self::new) made, bit for bit.
+    pub fn among(mut self, candidates: u16) -> Self {
+        self.candidates = candidates;
+        self
+    }
+
+    /// Projection steps a whole selection takes (0 for GRD) with `n_goals`
+    /// goals.
+    pub fn total_steps(
+        scheme: SelectionScheme,
+        params: &SelectionParams<R>,
+        modes: &ModeSet,
+        n_goals: usize,
+    ) -> u32 {
+        match scheme {
+            SelectionScheme::Greedy => 0,
+            // At most the metric's projections (none once confident).
+            SelectionScheme::Adaptive => {
+                Self::total_steps(params.adaptive_metric.scheme(), params, modes, n_goals)
+            }
+            SelectionScheme::Heuristic => {
+                2 * modes.n_dims() as u32 * u32::from(params.heuristic_long_steps)
+            }
+            _ => {
+                let rollouts: u32 = modes
+                    .modes()
+                    .iter()
+                    .map(|&m| rollouts(&params.projection, m, n_goals) as u32)
+                    .sum();
+                rollouts * u32::from(projection_steps(params))
+            }
+        }
+    }
+
+    /// Runs at most `budget` projection steps of the job's scheme; `Some`
+    /// with the choice once the selection is complete.
+    pub fn run<K: Kinematics<R, State = S>>(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        budget: u32,
+    ) -> Option<ModeChoice<R>> {
+        let plan = Catalog::new(self.scheme, ctx.params, &self.p0, ctx.goals.len());
+        self.run_plan(&plan, ctx, budget)
+    }
+
+    /// Runs at most `budget` projection steps of `plan` (which must be the
+    /// same plan on every call of one job); `Some` with the choice once the
+    /// selection is complete.
+    pub fn run_plan<P: Plan<R>, K: Kinematics<R, State = S>>(
+        &mut self,
+        plan: &P,
+        ctx: &SelectionContext<'_, R, K>,
+        mut budget: u32,
+    ) -> Option<ModeChoice<R>> {
+        let Self {
+            current,
+            p0,
+            x0,
+            candidates,
+            group,
+            index,
+            rollout,
+            totals,
+            rng,
+            ..
+        } = self;
+        let at = Snapshot {
+            p0,
+            x0,
+            candidates: *candidates,
+        };
+        let groups = plan.groups(ctx).min(MAX_MODES);
+        let horizon = plan.horizon(ctx);
+        while *group < groups {
+            if *index >= plan.rollouts(ctx, &at, *group) {
+                *group += 1;
+                *index = 0;
+                continue;
+            }
+            if budget == 0 {
+                return None;
+            }
+            if rollout.idle() {
+                let u = plan.command(ctx, &at, *group, *index, rng);
+                rollout.start(ctx, &u, at.p0, at.x0);
+            }
+            if rollout.advance(ctx, horizon, &mut budget) {
+                let value = plan.value(ctx, &at, rollout);
+                if let Some(total) = totals.get_mut(*group) {
+                    *total += value;
+                }
+                *index += 1;
+            }
+        }
+        let mut scores = [R::zero(); MAX_MODES];
+        let maximise = plan.score(ctx, &at, totals, &mut scores);
+        let n_modes = ctx.modes.len();
+        mask(&mut scores, at.candidates, n_modes);
+        let mode = choose(
+            scores.get(..n_modes).unwrap_or(&[]),
+            *current,
+            maximise,
+            ctx.params.tie_tolerance,
+        );
+        Some(ModeChoice { mode, scores })
+    }
+}
