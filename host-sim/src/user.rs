@@ -227,6 +227,18 @@ impl SimulatedUser {
     }
 }
 
+/// A standard normal draw for the noisy user (Box-Muller, cosine branch).
+///
+/// Not the core's `intent_core::sampling::standard_normal`, because the two
+/// give different bits for the same generator output and sharing it would
+/// change every noisy-user trial: here `u1` is `rand`'s
+/// `random_range(EPSILON..1.0)` (`x >> 12` as a float in `[1, 2)`, minus 1,
+/// times `1 - EPSILON`, plus `EPSILON`) and `u2` is `x >> 12` likewise in
+/// `[0, 1)`, with `std`'s `ln`, `sqrt` and `cos`; the core takes
+/// `1 - (x >> 11) 2^-53` and `(x >> 11) 2^-53` and `libm`. Nor is the noisy
+/// user's direction the core's `sample_command`: it caps the norm at
+/// `min(|d|, speed)` rather than fixing it at `v`, and draws nothing when
+/// the goal lies off the mode.
 fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     // Box-Muller; the second variate is discarded to keep streams simple.
     let u1: f64 = rng.random_range(f64::EPSILON..1.0);
