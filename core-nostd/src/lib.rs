@@ -25,8 +25,9 @@
 //!    extreme commands and picks the most disambiguating mode by entropy, KL
 //!    divergence, a heuristic, or the greedy baseline, or adaptively: the
 //!    information metric while the goal is uncertain, the greedy mode once it
-//!    is clear ([`selection`]); on an
-//!    MCU the work can be spread over several ticks
+//!    is clear ([`selection`]). Each scheme is a [`selection::Plan`] (its
+//!    rollouts and a score function) that one [`selection::SelectionJob`]
+//!    runs; on an MCU the work can be spread over several ticks
 //!    ([`ControllerConfig::selection_budget`]) without changing the choice.
 //!
 //! The robot's motion model is a [`Kinematics`] implementation: a
