@@ -45,6 +45,8 @@ enum Command {
     Instructions(commands::instructions::Args),
     /// Print a configuration.
     Config(commands::config::Args),
+    /// Run the stall-aware schemes against GRD under five simulated users (the paper's, noisy, idle, deadband, vertex-switching)
+    Robustness(commands::robustness::Args),
 }
 
 fn main() {
@@ -94,5 +96,6 @@ fn run() -> Result<()> {
         Command::Merge(a) => commands::sweep::merge(a),
         Command::Instructions(a) => commands::instructions::run(a),
         Command::Config(a) => commands::config::run(a),
+        Command::Robustness(a) => commands::robustness::run(a, quiet),
     }
 }

@@ -93,6 +93,12 @@ pub trait ControlLink<R: Real, K: Kinematics<R> + Clone> {
     /// The user pressed the mode button between two ticks
     /// ([`Controller::request_switch`]); returns the new mode.
     fn request_switch(&mut self) -> Result<usize>;
+    /// The controller's settled dimensions (bit `k` for dimension `k`),
+    /// where the link can see them (in process; a board does not report
+    /// them).
+    fn settled(&self) -> Option<u8> {
+        None
+    }
 }
 
 /// Controllers outside this process, each lent to one episode at a time:
@@ -148,6 +154,10 @@ impl<R: Real, K: Kinematics<R> + Clone> ControlLink<R, K> for InProcess<R, K> {
             .as_mut()
             .ok_or_else(|| anyhow!("mode button before start"))?;
         Ok(c.request_switch())
+    }
+
+    fn settled(&self) -> Option<u8> {
+        self.0.as_ref().map(|c| c.settled())
     }
 }
 
@@ -208,6 +218,8 @@ pub struct Stepper<R: Real, K: Kinematics<R> + Clone> {
     record: bool,
     out: Outcome,
     pressed: Option<u8>,
+    settled: u8,
+    false_settle_distance: f64,
 }
 
 impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
@@ -242,10 +254,13 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
                 correct_steps: 0,
                 mode_switches: 0,
                 stalled: false,
+                false_settles: 0,
                 path: Vec::new(),
             },
             ep,
             pressed: None,
+            settled: 0,
+            false_settle_distance: 0.0,
         };
         // The difference to the goal after a step is the next step's input.
         s.d = widen(&s.to_goal_in(&x)?);
@@ -342,6 +357,20 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
             out.correct_steps += 1;
         }
         out.mode_switches += u32::from(tick.mode_changed);
+        if self.false_settle_distance > 0.0
+            && let Some(bits) = link.settled()
+        {
+            // A dimension newly settled while the goal is still farther than
+            // the threshold along it (the difference before this tick's
+            // motion, which is what the user's commands answered).
+            let rising = bits & !self.settled;
+            self.settled = bits;
+            for (k, d) in self.d.iter().enumerate() {
+                if rising & (1 << k) != 0 && d.abs() > self.false_settle_distance {
+                    out.false_settles += 1;
+                }
+            }
+        }
         self.x = self
             .ep
             .kinematics
@@ -356,6 +385,14 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
             self.out.reached = true;
         }
         Ok(tick)
+    }
+
+    /// Counts, in [`Outcome::false_settles`], the dimensions the controller
+    /// settles (SPEC §12) while the goal is more than `distance` away along
+    /// them; 0 (the default) counts nothing. Only a link that reports the
+    /// settled set ([`ControlLink::settled`]) is watched.
+    pub fn watch_settling(&mut self, distance: f64) {
+        self.false_settle_distance = distance;
     }
 
     /// The user presses the mode button before the next tick: the
@@ -404,6 +441,9 @@ pub fn drive<R: Real, K: Kinematics<R> + Clone>(
 ) -> Result<Outcome> {
     let mut s = Stepper::start(link, ep.clone(), record)?;
     let dt = s.outcome().dt;
+    // A settle is false when the goal is more than two user steps away
+    // along the dimension (SPEC §12's robustness measure).
+    s.watch_settling(2.0 * user.step(dt));
     while !s.done() {
         let u: Command<R> = if user.presses_button(s.mode(), s.to_goal(), dt) {
             // The press takes the period: no motion on its tick.

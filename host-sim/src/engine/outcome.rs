@@ -169,6 +169,10 @@ pub struct Outcome {
     /// within one user step of the goal: the user could do nothing more
     /// there (the failure the README's results explain).
     pub stalled: bool,
+    /// Dimensions the stall-aware filter settled while the goal was more
+    /// than two user steps away along them (SPEC §12; counted in process
+    /// only, and in no results file but the robustness report).
+    pub false_settles: u32,
     /// Robot positions (x, y, z), start included, when recorded.
     pub path: Vec<[f64; 3]>,
 }
@@ -268,6 +272,7 @@ mod tests {
             correct_steps: 30,
             mode_switches: 3,
             stalled: false,
+            false_settles: 0,
             path: Vec::new(),
         };
         assert_eq!(o.onset(), 0.25);

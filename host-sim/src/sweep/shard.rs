@@ -393,6 +393,7 @@ fn rebuild(
                 correct_steps: s.correct_steps,
                 mode_switches: s.mode_switches,
                 stalled: s.stalled,
+                false_settles: 0,
                 path: Vec::new(),
             },
         },

@@ -12,9 +12,11 @@ use crate::render::output::Artifact;
 use anyhow::Result;
 
 mod markdown;
+mod robustness;
 mod verdict;
 
 pub use markdown::report_md;
+pub use robustness::{RobustnessRun, robustness_csv, robustness_md};
 pub use verdict::{
     Verdict, adaptive_verdict, paired_verdict, unpaired_verdict, verdict_against_grd,
 };
@@ -165,6 +167,7 @@ mod tests {
                 correct_steps: correct,
                 mode_switches: 1,
                 stalled: false,
+                false_settles: 0,
                 path: vec![],
             },
         }

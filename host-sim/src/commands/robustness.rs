@@ -1,0 +1,141 @@
+//! `host-sim robustness`: the stall-aware conditions against GRD under the
+//! paper's user and four others (SPEC §12), each a point-robot study run
+//! through the one study runner; writes `robustness.md` and
+//! `robustness.csv`.
+
+use crate::analysis::analyse;
+use crate::engine::Study;
+use crate::engine::catalog::Condition;
+use crate::engine::run_study;
+use crate::engine::user::UserModel;
+use crate::render::output::{Artifact, BASE_ESTIMATE, OutputDir};
+use crate::render::report::{RobustnessRun, robustness_csv, robustness_md};
+use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, StudyConfig};
+use anyhow::Result;
+use intent_core::SelectionScheme;
+use std::path::PathBuf;
+
+/// Flags of `robustness`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Trials per space and user.
+    #[arg(long, default_value_t = 1000)]
+    pub trials: u32,
+    /// Study seed.
+    #[arg(long, default_value_t = 2018)]
+    pub seed: u64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "results/robustness")]
+    pub out: PathBuf,
+}
+
+/// The users, the paper's first: (label, user, idle range).
+fn users() -> [(&'static str, UserModel, Option<[f64; 2]>); 5] {
+    let paper = UserModel::paper(0.2);
+    [
+        ("paper", paper, None),
+        (
+            "noisy",
+            UserModel::Noisy {
+                speed: 0.2,
+                kappa: 20.0,
+                max_zero_probability: 0.125,
+                max_scale_probability: 0.125,
+            },
+            None,
+        ),
+        ("idle", paper, Some([0.2, 0.8])),
+        (
+            "deadband",
+            UserModel::Deadband {
+                speed: 0.2,
+                deadband: 0.01,
+            },
+            None,
+        ),
+        (
+            "vertex-switching",
+            UserModel::VertexSwitching { speed: 0.2 },
+            None,
+        ),
+    ]
+}
+
+/// Runs it.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    let pool = super::pool(a.threads)?;
+    let mut runs = Vec::new();
+    let mut configs = Vec::new();
+    for (label, user, idle) in users() {
+        let mut c = StudyConfig::preset(Preset::Paper);
+        c.trials = a.trials;
+        c.seed = a.seed;
+        c.schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
+        c.stall_aware_schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
+        c.world.user = user;
+        c.world.idle = idle;
+        c.validate()?;
+        configs.push((label, c));
+    }
+    let rows: u64 = configs
+        .iter()
+        .map(|(_, c)| u64::from(c.trials) * c.spaces.len() as u64 * 4)
+        .sum();
+    let dir = OutputDir::open(&a.out, "robustness", rows * 100 + BASE_ESTIMATE)?;
+    for (label, c) in configs {
+        let idle = c.world.idle;
+        let study = PointStudy::new(c);
+        let records = pool.install(|| run_study(&study, quiet))?;
+        let (groups, conditions) = (study.groups(), study.conditions());
+        let mut false_settles = Vec::new();
+        for g in &groups {
+            for cond in conditions
+                .iter()
+                .filter(|c| matches!(c, Condition::StallAware(_)))
+            {
+                let (n, sum) = records
+                    .iter()
+                    .filter(|r| r.group == *g && r.condition == *cond)
+                    .fold((0u32, 0u64), |(n, s), r| {
+                        (n + 1, s + u64::from(r.outcome.false_settles))
+                    });
+                false_settles.push((*g, *cond, sum as f64 / f64::from(n.max(1))));
+            }
+        }
+        let mut user = study.config.world.user.to_string();
+        if let Some([low, high]) = idle {
+            user.push_str(&format!(
+                ", idle on a period with a per-trial probability drawn in [{low}, {high}]"
+            ));
+        }
+        runs.push(RobustnessRun {
+            label,
+            user,
+            stats: analyse(&records, &groups, &conditions),
+            false_settles,
+        });
+    }
+    let md = robustness_md(&runs, a.trials, a.seed);
+    let written = dir.commit(&[
+        Artifact {
+            name: "robustness.md".into(),
+            bytes: md.clone().into_bytes(),
+        },
+        Artifact {
+            name: "robustness.csv".into(),
+            bytes: robustness_csv(&runs).into_bytes(),
+        },
+    ])?;
+    say!(
+        "robustness: {} users x {} trials per space; wrote {} files to {} (open robustness.md)",
+        runs.len(),
+        a.trials,
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,67 @@
+//! `host-sim robustness` end to end: five users, four spaces, GRD, ADA,
+//! GRD-S and ADA-S; what it counts, and that a thread count changes nothing.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn run(out: &PathBuf, threads: &str) {
+    let _ = std::fs::remove_dir_all(out);
+    let o = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args([
+            "--quiet",
+            "robustness",
+            "--trials",
+            "20",
+            "--threads",
+            threads,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn robustness_writes_a_row_per_user_space_and_condition() {
+    let base = std::env::temp_dir().join(format!("host-sim-robustness-{}", std::process::id()));
+    let (one, two) = (base.join("one"), base.join("two"));
+    run(&one, "1");
+    run(&two, "2");
+    let csv = std::fs::read_to_string(one.join("robustness.csv")).unwrap();
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(two.join("robustness.csv")).unwrap()
+    );
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    // 5 users x 4 spaces x 4 conditions.
+    assert_eq!(rows.len(), 80);
+    let settles = |user: &str, space: &str, condition: &str| -> f64 {
+        let r = rows
+            .iter()
+            .find(|r| r[0] == user && r[1] == space && r[2] == condition)
+            .unwrap();
+        r[6].parse().unwrap()
+    };
+    // The paper's user oscillates only at the goal, so its filter never
+    // settles a dimension far from it; the noisy user's minor components
+    // flip sign in SE(3)'s multi-dimensional modes, which it misreads
+    // (SPEC §12: about 3 per trial at 1000 trials).
+    for space in ["r2", "r3", "se2", "se3"] {
+        assert_eq!(settles("paper", space, "ADA-S"), 0.0, "{space}");
+    }
+    assert!(settles("noisy", "se3", "ADA-S") > 0.5);
+    // Plain schemes have no filter: no false-settle column.
+    let grd = rows
+        .iter()
+        .find(|r| r[0] == "idle" && r[2] == "GRD")
+        .unwrap();
+    assert_eq!(grd[6], "");
+    let md = std::fs::read_to_string(one.join("robustness.md")).unwrap();
+    assert!(md.contains("| vertex-switching | SE(3) |"), "{md}");
+    let _ = std::fs::remove_dir_all(&base);
+}
