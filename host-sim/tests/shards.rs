@@ -357,3 +357,69 @@ fn max_cells_comes_first_and_cell_counts_never_overflow() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(r);
 }
+
+/// An arm grid: two levels of one key, three trials per task.
+const ARM_GRID: &str = r#"
+study = "arm"
+trials = 3
+[grid]
+rotation_length = [0.1, 1.0]
+"#;
+
+#[test]
+fn the_arm_is_swept_whole_and_in_merged_shards_alike() {
+    let r = root("arm");
+    let (grid, parts) = shards(&r, ARM_GRID);
+    let whole = r.join("whole");
+    ok(sweep(&grid, &whole, &["--trials-csv"]));
+    let doc = json(&whole.join("sweep.json"));
+    assert_eq!(doc["grid"]["study"], "arm");
+    let cells = doc["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 2);
+    assert_eq!(cells[1]["factors"]["rotation_length"], 1.0);
+    assert_eq!(cells[1]["config"]["rotation_length"], 1.0);
+    // The arm's defaults: every scheme, GRD-S, ADA-S and the user alone,
+    // on both tasks.
+    let conditions = ["GRD", "ENT", "KL", "HEU", "ADA", "GRD-S", "ADA-S", "USER"];
+    assert_eq!(cells[0]["conditions"], serde_json::json!(conditions));
+    for task in ["same_orientation", "different_orientations"] {
+        assert!(cells[0]["tasks"][task].is_object(), "{task}");
+    }
+    // cells.csv: a row per cell, task, condition and metric (6);
+    // trials.csv: a row per cell, task, trial and condition.
+    let text = |n: &str| std::fs::read_to_string(whole.join(n)).unwrap();
+    let cells_csv = text("cells.csv");
+    assert!(cells_csv.starts_with("cell,rotation_length,task,scheme,metric,"));
+    assert_eq!(cells_csv.lines().count(), 1 + 2 * 2 * conditions.len() * 6);
+    assert_eq!(
+        text("trials.csv").lines().count(),
+        1 + 2 * 2 * 3 * conditions.len()
+    );
+    assert!(text("sweep_report.md").contains("3 trials per task and cell"));
+    let shard = json(&parts[0].join("shard.json"));
+    assert_eq!(shard["study"], "arm");
+    assert_eq!(shard["configs"][1]["rotation_length"], 1.0);
+    // The shards, merged, write the same files byte for byte.
+    let merged = r.join("merged");
+    ok(bin()
+        .args(["merge", "--trials-csv"])
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap());
+    for n in ["cells.csv", "sweep.json", "sweep_report.md", "trials.csv"] {
+        assert!(
+            std::fs::read(whole.join(n)).unwrap() == std::fs::read(merged.join(n)).unwrap(),
+            "{n} differs between the whole arm sweep and the merge"
+        );
+    }
+    // A point-robot shard does not merge with an arm one.
+    std::fs::create_dir_all(r.join("point")).unwrap();
+    let (_, point) = shards(&r.join("point"), GRID);
+    refused(
+        &merge(&[parts[0].clone(), point[1].clone()], &r.join("mixed")),
+        "not of the arm study",
+    );
+    let _ = std::fs::remove_dir_all(r);
+}

@@ -1,5 +1,6 @@
 //! `host-sim config`: prints a configuration.
 
+use crate::studies::arm::config::ArmConfig;
 use crate::studies::point::config::{Preset, StudyConfig};
 use anyhow::{Result, bail};
 
@@ -12,6 +13,10 @@ pub struct Args {
     /// Preset to print.
     #[arg(long, value_enum, default_value = "paper")]
     pub preset: Preset,
+    /// Print the arm study's defaults (`host-sim arm`, an arm sweep's keys)
+    /// instead of the point-robot study's.
+    #[arg(long, conflicts_with = "preset")]
+    pub arm: bool,
 }
 
 /// Runs it.
@@ -19,6 +24,10 @@ pub fn run(a: Args) -> Result<()> {
     if !a.print_default {
         bail!("nothing to do: pass --print-default");
     }
-    say_raw!("{}", StudyConfig::preset(a.preset).to_toml());
+    if a.arm {
+        say_raw!("{}", ArmConfig::default().to_toml());
+    } else {
+        say_raw!("{}", StudyConfig::preset(a.preset).to_toml());
+    }
     Ok(())
 }

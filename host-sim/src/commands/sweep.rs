@@ -3,9 +3,12 @@
 
 use crate::engine::config::{parse_table, read_text};
 use crate::render::output::{BASE_ESTIMATE, OutputDir};
+use crate::studies::arm::ArmStudy;
+use crate::studies::point::PointStudy;
 use crate::sweep::grid::{DEFAULT_MAX_CELLS, Grid, parse_shard};
-use crate::sweep::run::run_units;
-use crate::sweep::shard::{read_shards, shard_artifacts};
+use crate::sweep::run::{CellRecord, run_units};
+use crate::sweep::shard::{read_shards, shard_artifacts, shard_study};
+use crate::sweep::study::{StudyName, SweepStudy};
 use crate::sweep::{coverage, outputs};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -14,9 +17,11 @@ use std::time::Instant;
 /// Flags of `sweep`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// The grid file: `preset`, `spaces`, `trials`, `seed` (all optional)
-    /// and a `[grid]` table of config keys (dotted paths, as `host-sim
-    /// config --print-default` prints them) to lists of values.
+    /// The grid file: `study` ("point", the default, or "arm"), `preset`
+    /// and `spaces` (the point-robot study's), `trials`, `seed` (all
+    /// optional) and a `[grid]` table of config keys (dotted paths, as
+    /// `host-sim config --print-default` prints them, `--arm` for the arm
+    /// study's) to lists of values. An arm cell runs every task.
     #[arg(long)]
     pub grid: PathBuf,
     /// Trials per space and cell, seed (both over the grid file's), threads,
@@ -125,12 +130,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         estimate,
     )?;
     let t0 = Instant::now();
-    let records = pool.install(|| run_units(&grid, units.clone(), quiet))?;
+    let (records, artifacts) = pool.install(|| match grid.study {
+        StudyName::Point => run_as::<PointStudy>(&grid, shard, a.trials_csv, &size, quiet),
+        StudyName::Arm => run_as::<ArmStudy>(&grid, shard, a.trials_csv, &size, quiet),
+    })?;
     let seconds = t0.elapsed().as_secs_f64();
-    let artifacts = match shard {
-        Some((k, n)) => shard_artifacts(&grid, k, n, units.clone(), &records)?,
-        None => outputs(&grid, &records, a.trials_csv, &size)?,
-    };
     let written = dir.commit(&artifacts)?;
     let what = match shard {
         Some((k, n)) => format!(
@@ -140,8 +144,12 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             grid.units()
         ),
         None => format!(
-            "{cells} cells x {} spaces x {} trials",
-            grid.spaces.len(),
+            "{cells} cells x {} {} x {} trials",
+            grid.groups().len(),
+            match grid.study {
+                StudyName::Point => "spaces",
+                StudyName::Arm => "tasks",
+            },
             grid.trials
         ),
     };
@@ -154,14 +162,42 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     Ok(())
 }
 
+/// Runs the units of `shard` (all of them when `None`) of a grid of study
+/// `S`: the records and what they make (a shard directory's files, or the
+/// sweep's outputs).
+fn run_as<S: SweepStudy>(
+    grid: &Grid,
+    shard: Option<(u32, u32)>,
+    trials_csv: bool,
+    size: &crate::render::figure::FigureSize,
+    quiet: bool,
+) -> Result<(Vec<CellRecord>, Vec<crate::render::output::Artifact>)> {
+    let (k, n) = shard.unwrap_or((1, 1));
+    let units = grid.shard_units(k, n);
+    let records = run_units::<S>(grid, units.clone(), quiet)?;
+    let artifacts = match shard {
+        Some((k, n)) => shard_artifacts::<S>(grid, k, n, units, &records)?,
+        None => outputs::<S>(grid, &records, trials_csv, size)?,
+    };
+    Ok((records, artifacts))
+}
+
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
     let dirs: Vec<&Path> = a.shards.iter().map(PathBuf::as_path).collect();
-    let (grid, records) = read_shards(&dirs)?;
+    match dirs.first().map(|d| shard_study(d)).transpose()? {
+        Some(StudyName::Arm) => merge_as::<ArmStudy>(&a, &dirs),
+        _ => merge_as::<PointStudy>(&a, &dirs),
+    }
+}
+
+/// [`merge`] of the shards of a sweep of study `S`.
+fn merge_as<S: SweepStudy>(a: &MergeArgs, dirs: &[&Path]) -> Result<()> {
+    let (grid, records) = read_shards::<S>(dirs)?;
     let estimate = sweep_estimate(grid.cells(), records.len() as u64, a.trials_csv);
     let size = a.figures.size()?;
     let dir = OutputDir::open(&a.out, "merge", estimate)?;
-    let artifacts = outputs(&grid, &records, a.trials_csv, &size)?;
+    let artifacts = outputs::<S>(&grid, &records, a.trials_csv, &size)?;
     let written = dir.commit(&artifacts)?;
     let (cells, trials) = coverage(&records);
     say!(

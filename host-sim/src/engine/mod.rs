@@ -119,8 +119,13 @@ impl<'a> Settings<'a> {
 pub trait Study: Sync {
     /// One trial's randomised initial conditions, shared by every condition.
     type Trial: Send + Sync;
-    /// The study's configuration.
-    type Config: serde::Serialize;
+    /// The study's configuration (TOML and JSON both ways: grids set its
+    /// keys, shards store it).
+    type Config: serde::Serialize
+        + serde::de::DeserializeOwned
+        + Clone
+        + PartialEq
+        + std::fmt::Debug;
     /// Its configuration.
     fn config(&self) -> &Self::Config;
     /// File names, columns, claims.

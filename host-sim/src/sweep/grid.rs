@@ -2,7 +2,11 @@
 //! mixed-radix order, each cell's configuration, and the units shards
 //! split.
 
-use crate::studies::point::config::{Preset, SpaceName, StudyConfig};
+use crate::engine::catalog::{Group, Task};
+use crate::studies::arm::ArmStudy;
+use crate::studies::point::PointStudy;
+use crate::studies::point::config::{Preset, SpaceName};
+use crate::sweep::study::{StudyName, SweepStudy};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -10,13 +14,18 @@ use std::ops::Range;
 /// Cells a sweep may have unless `--yes` is given.
 pub const DEFAULT_MAX_CELLS: usize = 64;
 
-/// Top-level keys a sweep sets for every cell, which are not factors.
+/// Top-level keys a point-robot sweep sets for every cell, which are not
+/// factors.
 const SWEEP_KEYS: [&str; 4] = ["preset", "seed", "trials", "spaces"];
+/// Those of an arm sweep.
+const ARM_SWEEP_KEYS: [&str; 2] = ["seed", "trials"];
 
 /// The grid file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GridFile {
+    #[serde(default)]
+    study: StudyName,
     preset: Option<Preset>,
     spaces: Option<Vec<SpaceName>>,
     trials: Option<u32>,
@@ -34,17 +43,23 @@ pub struct Factor {
     pub values: Vec<toml::Value>,
 }
 
-/// A sweep: the base configuration and the factors.
+/// A sweep: the study, its base configuration and the factors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
-    /// The preset every cell starts from.
-    pub preset: Preset,
-    /// Keys over the preset for every cell (`--config`), before the
-    /// factors.
+    /// The study every cell runs (not written for the point-robot study).
+    #[serde(default, skip_serializing_if = "StudyName::is_point")]
+    pub study: StudyName,
+    /// The preset every cell starts from (the point-robot study's only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Preset>,
+    /// Keys over the preset (the defaults) for every cell (`--config`),
+    /// before the factors.
     pub base: Option<toml::Table>,
-    /// Spaces every cell runs.
+    /// Spaces every cell runs (the point-robot study's; an arm cell runs
+    /// every task).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub spaces: Vec<SpaceName>,
-    /// Trials per space and cell.
+    /// Trials per group (space or task) and cell.
     pub trials: u32,
     /// The study seed (the same in every cell: cells differ only by their
     /// factors, on the same trials).
@@ -64,8 +79,9 @@ pub fn level_text(v: &toml::Value) -> String {
 impl Grid {
     /// Parses a grid file; `trials` and `seed` (the command line's) win over
     /// the file's, which win over `base`'s (a config file's keys over the
-    /// preset, for every cell). Every cell's configuration is built and
-    /// validated here, so a bad key or value fails before anything runs.
+    /// preset or the arm's defaults, for every cell). Every cell's
+    /// configuration is built and validated here, so a bad key or value
+    /// fails before anything runs.
     ///
     /// `max_cells` (`--max-cells`, `None` with `--yes`) is checked first,
     /// on the factors' level counts alone, before any cell is built.
@@ -78,83 +94,46 @@ impl Grid {
     ) -> Result<Grid> {
         let file: GridFile = toml::from_str(text)
             .map_err(|e| anyhow!("{}", crate::engine::config::toml_error(&e)))?;
-        let preset = file.preset.unwrap_or(Preset::Paper);
-        if base.as_ref().is_some_and(|b| b.contains_key("preset")) {
-            bail!("--config: set `preset` in the grid file, not in the base configuration");
+        match file.study {
+            StudyName::Point => parse_as::<PointStudy>(file, base, trials, seed, max_cells),
+            StudyName::Arm => parse_as::<ArmStudy>(file, base, trials, seed, max_cells),
         }
-        let start = StudyConfig::preset(preset);
-        let base_config = match &base {
-            Some(t) => crate::engine::config::overlay(&start, t.clone())
-                .and_then(|c: StudyConfig| c.validate().map(|()| c))
-                .context("--config")?,
-            None => start,
-        };
-        let base_table = toml::Table::try_from(&base_config).map_err(|e| anyhow!("{e}"))?;
-        if file.grid.is_empty() {
-            bail!("[grid] names no factor");
+    }
+
+    /// Checks a grid (its groups, trials and unit count) and builds and
+    /// validates every cell's configuration.
+    pub fn check<S: SweepStudy>(&self) -> Result<()> {
+        if self.study != S::NAME {
+            bail!(
+                "a {} grid cannot run the {} study",
+                self.study.as_str(),
+                S::NAME.as_str()
+            );
         }
-        let mut factors = Vec::new();
-        for (key, values) in file.grid {
-            if SWEEP_KEYS.contains(&key.as_str()) {
-                bail!(
-                    "grid key `{key}` is set for the whole sweep (top-level `{key} = ...`), not per cell"
-                );
-            }
-            if lookup(&base_table, &key).is_none() {
-                bail!(
-                    "grid key `{key}` is not a configuration key (see `host-sim config --print-default`)"
-                );
-            }
-            let toml::Value::Array(values) = values else {
-                bail!("grid key `{key}` needs a list of values");
-            };
-            if values.is_empty() {
-                bail!("grid key `{key}` has an empty list of values");
-            }
-            factors.push(Factor { key, values });
-        }
-        // Keys sort, so a key inside a table follows the table's key.
-        for w in factors.windows(2) {
-            if w[1].key.starts_with(&format!("{}.", w[0].key)) {
-                bail!(
-                    "grid keys `{}` and `{}` overlap (one is inside the other): vary one of them",
-                    w[0].key,
-                    w[1].key
-                );
-            }
-        }
-        let count = factors
-            .iter()
-            .try_fold(1usize, |n, f| n.checked_mul(f.values.len()));
-        match (count, max_cells) {
-            (None, _) => bail!(
-                "the grid has more cells than can be counted ({} factors)",
-                factors.len()
-            ),
-            (Some(n), Some(max)) if n > max => {
-                bail!("the grid has {n} cells, more than --max-cells {max} (pass --yes to run it)")
-            }
-            _ => {}
-        }
-        let grid = Grid {
-            preset,
-            spaces: file.spaces.unwrap_or_else(|| base_config.spaces.clone()),
-            trials: trials.or(file.trials).unwrap_or(base_config.trials),
-            seed: seed.or(file.seed).unwrap_or(base_config.seed),
-            base,
-            factors,
-        };
-        if grid.spaces.is_empty() {
+        if self.study.is_point() && self.spaces.is_empty() {
             bail!("`spaces` is empty");
         }
-        crate::engine::config::validate_trials(grid.trials).map_err(|e| anyhow!("trials: {e}"))?;
-        if grid.count_units().is_none() {
-            bail!("the grid's units (cells x spaces x trials) overflow a 64-bit count");
+        crate::engine::config::validate_trials(self.trials).map_err(|e| anyhow!("trials: {e}"))?;
+        if self.count_units().is_none() {
+            bail!("the grid's units (cells x groups x trials) overflow a 64-bit count");
         }
-        for cell in 0..grid.cells() {
-            grid.config(cell)?;
+        for cell in 0..self.cells() {
+            self.config::<S>(cell)?;
         }
-        Ok(grid)
+        Ok(())
+    }
+
+    /// The groups every cell runs: the spaces of a point-robot grid, every
+    /// task of an arm grid.
+    pub fn groups(&self) -> Vec<Group> {
+        match self.study {
+            StudyName::Point => self
+                .spaces
+                .iter()
+                .map(|s| Group::Space(s.space()))
+                .collect(),
+            StudyName::Arm => Task::ALL.iter().map(|&t| Group::Task(t)).collect(),
+        }
     }
 
     /// Number of cells (the product of the factors' level counts), or
@@ -171,11 +150,11 @@ impl Grid {
         self.count_cells().unwrap_or(0)
     }
 
-    /// Work units, `cells x spaces x trials`, or `None` on overflow.
+    /// Work units, `cells x groups x trials`, or `None` on overflow.
     pub fn count_units(&self) -> Option<u64> {
         u64::try_from(self.count_cells()?)
             .ok()?
-            .checked_mul(self.spaces.len() as u64)?
+            .checked_mul(self.groups().len() as u64)?
             .checked_mul(u64::from(self.trials))
     }
 
@@ -220,27 +199,26 @@ impl Grid {
             .join(", ")
     }
 
-    /// The configuration of `cell`: the preset, the base keys, the sweep's
-    /// seed, trials and spaces, and the cell's values over them.
-    pub fn config(&self, cell: usize) -> Result<StudyConfig> {
-        let mut base = StudyConfig::preset(self.preset);
+    /// The configuration of `cell`: the preset (or the arm's defaults), the
+    /// base keys, the sweep's seed, trials and spaces, and the cell's values
+    /// over them.
+    pub fn config<S: SweepStudy>(&self, cell: usize) -> Result<S::Config> {
+        let mut base = S::start(self.preset);
         if let Some(t) = &self.base {
             base = crate::engine::config::overlay(&base, t.clone())?;
         }
-        base.seed = self.seed;
-        base.trials = self.trials;
-        base.spaces = self.spaces.clone();
+        S::set_run(&mut base, self);
         let mut over = toml::Table::new();
         for (f, l) in self.factors.iter().zip(self.levels(cell)) {
             insert(&mut over, &f.key, f.values[l].clone());
         }
         let c = crate::engine::config::overlay(&base, over)
-            .and_then(|c: StudyConfig| c.validate().map(|()| c))
+            .and_then(|c: S::Config| S::validate(&c).map(|()| c))
             .with_context(|| format!("grid cell {cell} ({})", self.describe(cell)))?;
         Ok(c)
     }
 
-    /// Work units: `cells x spaces x trials` (of a checked grid).
+    /// Work units: `cells x groups x trials` (of a checked grid).
     pub fn units(&self) -> u64 {
         self.count_units().unwrap_or(0)
     }
@@ -254,6 +232,99 @@ impl Grid {
     }
 }
 
+/// [`Grid::parse`] of a grid file of study `S`.
+fn parse_as<S: SweepStudy>(
+    file: GridFile,
+    base: Option<toml::Table>,
+    trials: Option<u32>,
+    seed: Option<u64>,
+    max_cells: Option<usize>,
+) -> Result<Grid> {
+    let point = S::NAME.is_point();
+    if !point && file.preset.is_some() {
+        bail!(
+            "`preset` is the point-robot study's: an arm grid starts from `host-sim arm`'s defaults"
+        );
+    }
+    if !point && file.spaces.is_some() {
+        bail!("`spaces` is the point-robot study's: an arm grid runs every task");
+    }
+    let preset = point.then(|| file.preset.unwrap_or(Preset::Paper));
+    if base.as_ref().is_some_and(|b| b.contains_key("preset")) {
+        bail!("--config: set `preset` in the grid file, not in the base configuration");
+    }
+    let start = S::start(preset);
+    let base_config = match &base {
+        Some(t) => crate::engine::config::overlay(&start, t.clone())
+            .and_then(|c: S::Config| S::validate(&c).map(|()| c))
+            .context("--config")?,
+        None => start,
+    };
+    let base_table = toml::Table::try_from(&base_config).map_err(|e| anyhow!("{e}"))?;
+    if file.grid.is_empty() {
+        bail!("[grid] names no factor");
+    }
+    let sweep_keys: &[&str] = if point { &SWEEP_KEYS } else { &ARM_SWEEP_KEYS };
+    let print = if point {
+        "host-sim config --print-default"
+    } else {
+        "host-sim config --arm --print-default"
+    };
+    let mut factors = Vec::new();
+    for (key, values) in file.grid {
+        if sweep_keys.contains(&key.as_str()) {
+            bail!(
+                "grid key `{key}` is set for the whole sweep (top-level `{key} = ...`), not per cell"
+            );
+        }
+        if lookup(&base_table, &key).is_none() {
+            bail!("grid key `{key}` is not a configuration key (see `{print}`)");
+        }
+        let toml::Value::Array(values) = values else {
+            bail!("grid key `{key}` needs a list of values");
+        };
+        if values.is_empty() {
+            bail!("grid key `{key}` has an empty list of values");
+        }
+        factors.push(Factor { key, values });
+    }
+    // Keys sort, so a key inside a table follows the table's key.
+    for w in factors.windows(2) {
+        if w[1].key.starts_with(&format!("{}.", w[0].key)) {
+            bail!(
+                "grid keys `{}` and `{}` overlap (one is inside the other): vary one of them",
+                w[0].key,
+                w[1].key
+            );
+        }
+    }
+    let count = factors
+        .iter()
+        .try_fold(1usize, |n, f| n.checked_mul(f.values.len()));
+    match (count, max_cells) {
+        (None, _) => bail!(
+            "the grid has more cells than can be counted ({} factors)",
+            factors.len()
+        ),
+        (Some(n), Some(max)) if n > max => {
+            bail!("the grid has {n} cells, more than --max-cells {max} (pass --yes to run it)")
+        }
+        _ => {}
+    }
+    let (base_seed, base_trials, base_spaces) = S::run_of(&base_config);
+    let grid = Grid {
+        study: S::NAME,
+        preset,
+        spaces: file.spaces.unwrap_or(base_spaces),
+        trials: trials.or(file.trials).unwrap_or(base_trials),
+        seed: seed.or(file.seed).unwrap_or(base_seed),
+        base,
+        factors,
+    };
+    grid.check::<S>()?;
+    Ok(grid)
+}
+
 /// The value at dotted `key` in `t`.
 fn lookup<'a>(t: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
     let mut parts = key.split('.');
@@ -265,7 +336,7 @@ fn lookup<'a>(t: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
 }
 
 /// Sets dotted `key` to `v` in `t`, making the tables on the way.
-fn insert(t: &mut toml::Table, key: &str, v: toml::Value) {
+pub(crate) fn insert(t: &mut toml::Table, key: &str, v: toml::Value) {
     match key.split_once('.') {
         None => {
             t.insert(key.to_string(), v);

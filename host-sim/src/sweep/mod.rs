@@ -15,18 +15,19 @@ pub mod grid;
 pub mod report;
 pub mod run;
 pub mod shard;
+pub mod study;
 
 use crate::analysis::effects::{differences, median_of};
 use crate::analysis::{GroupStats, analyse, value};
 use crate::engine::catalog::{Condition, Group};
+use crate::engine::layout::Layout;
 use crate::engine::{Record, Study};
 use crate::render::figure;
 use crate::render::output::{Artifact, records_csv_with};
-use crate::studies::point::POINT_LAYOUT;
-use crate::studies::point::PointStudy;
 use crate::sweep::grid::Grid;
 use crate::sweep::report::{effects_figure, report_md};
 use crate::sweep::run::{CellRecord, studies};
+use crate::sweep::study::SweepStudy;
 use anyhow::{Result, anyhow, bail};
 
 // ---------------------------------------------------------------- results
@@ -49,13 +50,14 @@ fn num(x: f64) -> String {
 /// Every output of a sweep from its records (in unit order): `cells.csv`,
 /// `sweep.json`, `sweep_report.md`, the factor-effect figure and, when
 /// asked, `trials.csv`.
-pub fn outputs(
+pub fn outputs<S: SweepStudy>(
     grid: &Grid,
     records: &[CellRecord],
     trials_csv: bool,
     size: &figure::FigureSize,
 ) -> Result<Vec<Artifact>> {
-    let studies = studies(grid)?;
+    let studies = studies::<S>(grid)?;
+    let layout = studies.first().map(Study::layout);
     if studies.is_empty() {
         bail!("the grid has no cells");
     }
@@ -74,11 +76,10 @@ pub fn outputs(
             v.push(&r.record);
         }
     }
-    let groups: Vec<Group> = grid
-        .spaces
-        .iter()
-        .map(|s| Group::Space(s.space()))
-        .collect();
+    let groups: Vec<Group> = grid.groups();
+    let Some(layout) = layout else {
+        bail!("the grid has no cells");
+    };
     let mut cell_stats = Vec::new();
     for (cell, rs) in by_cell.iter().enumerate() {
         let owned: Vec<Record> = rs.iter().map(|r| (*r).clone()).collect();
@@ -90,15 +91,15 @@ pub fn outputs(
     let mut artifacts = vec![
         Artifact {
             name: "cells.csv".into(),
-            bytes: cells_csv(grid, &by_cell, &cell_stats, &conditions)?,
+            bytes: cells_csv(grid, layout, &by_cell, &cell_stats, &conditions)?,
         },
         Artifact {
             name: "sweep.json".into(),
-            bytes: serde_json::to_vec_pretty(&sweep_json(grid, &studies, &cell_stats))?,
+            bytes: serde_json::to_vec_pretty(&sweep_json(grid, layout, &studies, &cell_stats))?,
         },
         Artifact {
             name: "sweep_report.md".into(),
-            bytes: report_md(grid, &by_cell, &compared, &conditions).into_bytes(),
+            bytes: report_md(grid, layout, &by_cell, &compared, &conditions).into_bytes(),
         },
     ];
     for (name, bytes) in figure::figures(&[effects_figure(grid, &by_cell, &compared)], size)? {
@@ -111,7 +112,7 @@ pub fn outputs(
             .collect();
         artifacts.push(Artifact {
             name: "trials.csv".into(),
-            bytes: records_csv_with(&POINT_LAYOUT, &grid.header(), &rows)?,
+            bytes: records_csv_with(layout, &grid.header(), &rows)?,
         });
     }
     Ok(artifacts)
@@ -119,6 +120,7 @@ pub fn outputs(
 
 fn cells_csv(
     grid: &Grid,
+    layout: &Layout,
     by_cell: &[Vec<&Record>],
     cell_stats: &[CellStats],
     conditions: &[Vec<Condition>],
@@ -127,7 +129,7 @@ fn cells_csv(
     let mut header = grid.header();
     header.extend(
         [
-            "space",
+            layout.group_column,
             "scheme",
             "metric",
             "n",
@@ -185,7 +187,12 @@ fn cells_csv(
     w.into_inner().map_err(|e| anyhow!("csv: {e}"))
 }
 
-fn sweep_json(grid: &Grid, studies: &[PointStudy], cell_stats: &[CellStats]) -> serde_json::Value {
+fn sweep_json<S: Study>(
+    grid: &Grid,
+    layout: &Layout,
+    studies: &[S],
+    cell_stats: &[CellStats],
+) -> serde_json::Value {
     let cells: Vec<serde_json::Value> = (0..grid.cells())
         .map(|cell| {
             let factors: serde_json::Map<String, serde_json::Value> = grid
@@ -199,7 +206,7 @@ fn sweep_json(grid: &Grid, studies: &[PointStudy], cell_stats: &[CellStats]) -> 
                     )
                 })
                 .collect();
-            let spaces: serde_json::Map<String, serde_json::Value> = cell_stats
+            let groups: serde_json::Map<String, serde_json::Value> = cell_stats
                 .iter()
                 .filter(|c| c.cell == cell)
                 .map(|c| {
@@ -211,13 +218,14 @@ fn sweep_json(grid: &Grid, studies: &[PointStudy], cell_stats: &[CellStats]) -> 
                 .collect();
             let study = &studies[cell];
             let conditions: Vec<&str> = study.conditions().iter().map(|c| c.name()).collect();
-            serde_json::json!({
+            let mut doc = serde_json::json!({
                 "cell": cell,
                 "factors": factors,
                 "conditions": conditions,
-                "config": study.config,
-                "spaces": spaces,
-            })
+                "config": study.config(),
+            });
+            doc[layout.group_key] = groups.into();
+            doc
         })
         .collect();
     let mut doc = crate::render::provenance::json();
@@ -240,6 +248,7 @@ pub fn coverage(records: &[CellRecord]) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::studies::point::PointStudy;
     use crate::sweep::grid::parse_shard;
     use crate::sweep::run::run_units;
     use crate::sweep::shard::{read_shards, shard_artifacts};
@@ -261,7 +270,7 @@ trials = 6
         assert_eq!(g.levels(0), vec![0, 0]);
         assert_eq!(g.levels(1), vec![0, 1]);
         assert_eq!(g.levels(5), vec![1, 2]);
-        let c = g.config(4).unwrap();
+        let c = g.config::<PointStudy>(4).unwrap();
         assert_eq!(c.controller.selection.horizon_steps, 10);
         assert_eq!(c.inference.dnf.lambda, 10.0);
         assert_eq!(c.trials, 6);
@@ -287,6 +296,20 @@ trials = 6
         assert!(err("[grid]\n\"inference.dnf.lambda\" = 3\n").contains("list of values"));
         assert!(err("[grid]\n\"seed\" = [1, 2]\n").contains("whole sweep"));
         assert!(err("[grid]\n").contains("no factor"));
+        // An arm grid: the arm's keys, every task, no preset.
+        let arm = "study = \"arm\"\n";
+        assert!(
+            err(&format!("{arm}spaces = [\"r2\"]\n[grid]\nspeed = [0.1]\n")).contains("every task")
+        );
+        assert!(
+            err(&format!("{arm}preset = \"paper\"\n[grid]\nspeed = [0.1]\n")).contains("defaults")
+        );
+        assert!(
+            err(&format!("{arm}[grid]\n\"world.steps\" = [10]\n"))
+                .contains("not a configuration key")
+        );
+        assert!(err(&format!("{arm}[grid]\nsteps = [10, 0]\n")).contains("grid cell 1"));
+        assert!(err("study = \"hand\"\n[grid]\nspeed = [0.1]\n").contains("hand"));
         // A value the configuration refuses names its cell.
         assert!(
             err("[grid]\n\"controller.selection.horizon_steps\" = [10, 0]\n")
@@ -305,25 +328,25 @@ trials = 6
     #[test]
     fn sharded_and_merged_records_equal_the_whole_run() {
         let g = Grid::parse(GRID, None, Some(3), None, None).unwrap();
-        let whole = run_units(&g, 0..g.units(), true).unwrap();
+        let whole = run_units::<PointStudy>(&g, 0..g.units(), true).unwrap();
         let dir = std::env::temp_dir().join(format!("sweep-test-{}", std::process::id()));
         let mut dirs = Vec::new();
         for k in 1..=3 {
             let units = g.shard_units(k, 3);
-            let recs = run_units(&g, units.clone(), true).unwrap();
+            let recs = run_units::<PointStudy>(&g, units.clone(), true).unwrap();
             let d = dir.join(format!("s{k}"));
             std::fs::create_dir_all(&d).unwrap();
-            for a in shard_artifacts(&g, k, 3, units, &recs).unwrap() {
+            for a in shard_artifacts::<PointStudy>(&g, k, 3, units, &recs).unwrap() {
                 std::fs::write(d.join(&a.name), &a.bytes).unwrap();
             }
             dirs.push(d);
         }
         let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
-        let (g2, merged) = read_shards(&paths).unwrap();
+        let (g2, merged) = read_shards::<PointStudy>(&paths).unwrap();
         assert_eq!(g2, g);
         let size = figure::FigureSize::default();
-        let a = outputs(&g, &whole, true, &size).unwrap();
-        let b = outputs(&g2, &merged, true, &size).unwrap();
+        let a = outputs::<PointStudy>(&g, &whole, true, &size).unwrap();
+        let b = outputs::<PointStudy>(&g2, &merged, true, &size).unwrap();
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
             assert_eq!(x.name, y.name);
@@ -331,9 +354,14 @@ trials = 6
         }
         // A missing or repeated shard is refused.
         let two = [paths[0], paths[1]];
-        assert!(format!("{:#}", read_shards(&two).unwrap_err()).contains("shard 3/3 is missing"));
+        assert!(
+            format!("{:#}", read_shards::<PointStudy>(&two).unwrap_err())
+                .contains("shard 3/3 is missing")
+        );
         let dup = [paths[0], paths[1], paths[1]];
-        assert!(format!("{:#}", read_shards(&dup).unwrap_err()).contains("given 2 times"));
+        assert!(
+            format!("{:#}", read_shards::<PointStudy>(&dup).unwrap_err()).contains("given 2 times")
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

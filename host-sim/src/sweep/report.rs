@@ -4,6 +4,7 @@
 use crate::analysis::effects::{differences, mean_ci, success};
 use crate::engine::Record;
 use crate::engine::catalog::Condition;
+use crate::engine::layout::Layout;
 use crate::render::figure::{BoxData, BoxGroup, Figure, Kind};
 use crate::sweep::grid::{Grid, level_text};
 use std::fmt::Write as _;
@@ -29,21 +30,27 @@ fn marginal(
 
 pub(crate) fn report_md(
     grid: &Grid,
+    layout: &Layout,
     by_cell: &[Vec<&Record>],
     compared: &[Condition],
     conditions: &[Vec<Condition>],
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Sweep report\n");
+    let start = match grid.preset {
+        Some(p) => format!("Preset `{p:?}`"),
+        None => "The arm study's defaults".to_string(),
+    };
+    let group = layout.group_column;
     let _ = writeln!(
         s,
-        "Preset `{:?}`, seed {}, {} trials per space and cell, spaces {}; {} cells, every condition on every trial (the same trials in every cell). Effects are paired, trial by trial: a scheme's success (1 reached, 0 not) minus GRD's on the same trial; mean with a normal 95 % interval.\n",
-        grid.preset,
+        "{start}, seed {}, {} trials per {group} and cell, {} {}; {} cells, every condition on every trial (the same trials in every cell). Effects are paired, trial by trial: a scheme's success (1 reached, 0 not) minus GRD's on the same trial; mean with a normal 95 % interval.\n",
         grid.seed,
         grid.trials,
-        grid.spaces
+        layout.group_key,
+        grid.groups()
             .iter()
-            .map(|s| s.space().name())
+            .map(|g| g.name())
             .collect::<Vec<_>>()
             .join(", "),
         grid.cells()

@@ -2,7 +2,7 @@
 //!
 //! A shard directory holds `records.bin` (the runs in postcard, exact
 //! bits) and `shard.json`: the build that ran it, the record format, the
-//! grid, every cell's fully resolved configuration, the table of condition
+//! study, the grid, every cell's fully resolved configuration, the table of condition
 //! names the records index into, K, N, the unit range, the record count
 //! and the SHA-256 of `records.bin`. `merge` refuses, with one line, a
 //! shard whose build, format or resolved configuration differ from its own,
@@ -10,15 +10,14 @@
 //! exactly its records, or whose records do not cover its unit range
 //! exactly once, in order.
 
-use crate::engine::catalog::{Condition, Group};
+use crate::engine::catalog::Condition;
 use crate::engine::outcome::Outcome;
 use crate::engine::{Record, Study};
 use crate::render::output::Artifact;
 use crate::render::provenance::{Build, RECORD_FORMAT, sha256_hex};
-use crate::studies::point::PointStudy;
-use crate::studies::point::config::StudyConfig;
 use crate::sweep::grid::Grid;
 use crate::sweep::run::{CellRecord, studies};
+use crate::sweep::study::{StudyName, SweepStudy};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -27,18 +26,20 @@ use std::path::Path;
 /// What a shard directory's `shard.json` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ShardInfo {
+pub struct ShardInfo<C> {
     /// Always `host-sim sweep shard`.
     pub format: String,
     /// The build that ran it.
     pub build: Build,
     /// The layout of `records.bin` ([`RECORD_FORMAT`]).
     pub record_format: u32,
+    /// The study the grid sweeps.
+    pub study: StudyName,
     /// The grid, seed and trials.
     pub grid: Grid,
     /// Every cell's configuration, fully resolved (the preset's values,
     /// not its name).
-    pub configs: Vec<StudyConfig>,
+    pub configs: Vec<C>,
     /// The condition names a record's `condition` indexes.
     pub conditions: Vec<String>,
     /// `K` (1-based).
@@ -65,6 +66,7 @@ pub const SHARD_RECORDS: &str = "records.bin";
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct StoredRecord {
     cell: u32,
+    /// The group's index in the grid's groups (its spaces, or the tasks).
     space: u8,
     trial: u32,
     /// Index into [`ShardInfo::conditions`].
@@ -79,19 +81,20 @@ struct StoredRecord {
 }
 
 /// Every cell's conditions.
-fn cell_conditions(studies: &[PointStudy]) -> Vec<Vec<Condition>> {
+fn cell_conditions<S: Study>(studies: &[S]) -> Vec<Vec<Condition>> {
     studies.iter().map(Study::conditions).collect()
 }
 
 /// The artifacts of shard `k` of `n`.
-pub fn shard_artifacts(
+pub fn shard_artifacts<S: SweepStudy>(
     grid: &Grid,
     k: u32,
     n: u32,
     units: Range<u64>,
     records: &[CellRecord],
 ) -> Result<Vec<Artifact>> {
-    let studies = studies(grid)?;
+    let studies = studies::<S>(grid)?;
+    let groups = grid.groups();
     let mut table: Vec<String> = Vec::new();
     for c in cell_conditions(&studies).into_iter().flatten() {
         if !table.iter().any(|t| t == c.name()) {
@@ -102,14 +105,11 @@ pub fn shard_artifacts(
         .iter()
         .map(|r| {
             let o = &r.record.outcome;
-            let Group::Space(space) = r.record.group else {
-                bail!("a sweep runs point-robot spaces only");
-            };
-            let space = grid
-                .spaces
+            let group = r.record.group;
+            let space = groups
                 .iter()
-                .position(|s| s.space() == space)
-                .ok_or_else(|| anyhow!("a record of space {space} is not in the grid"))?;
+                .position(|g| *g == group)
+                .ok_or_else(|| anyhow!("a record of {} is not in the grid", group.name()))?;
             let condition = table
                 .iter()
                 .position(|t| t == r.record.condition.name())
@@ -134,8 +134,9 @@ pub fn shard_artifacts(
         format: SHARD_FORMAT.into(),
         build: Build::current(),
         record_format: RECORD_FORMAT,
+        study: S::NAME,
         grid: grid.clone(),
-        configs: studies.iter().map(|s| s.config.clone()).collect(),
+        configs: studies.iter().map(|s| s.config().clone()).collect(),
         conditions: table,
         shard: k,
         of: n,
@@ -155,9 +156,8 @@ pub fn shard_artifacts(
     ])
 }
 
-/// Reads `dir`'s description, refusing one from another build, format or
-/// configuration than this binary's.
-fn read_info(dir: &Path) -> Result<ShardInfo> {
+/// `dir`'s description as JSON, when it is one.
+fn read_value(dir: &Path) -> Result<serde_json::Value> {
     let d = dir.display();
     let path = dir.join(SHARD_INFO);
     let text = std::fs::read_to_string(&path)
@@ -167,6 +167,30 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
     if value.get("format").and_then(|f| f.as_str()) != Some(SHARD_FORMAT) {
         bail!("{d}: {SHARD_INFO} is not a sweep shard description");
     }
+    Ok(value)
+}
+
+/// The study a shard directory's sweep runs (what [`read_shards`] is then
+/// called with).
+pub fn shard_study(dir: &Path) -> Result<StudyName> {
+    study_of(dir, &read_value(dir)?)
+}
+
+/// The study a description names (a shard of an older build names none:
+/// it is the point-robot study's).
+fn study_of(dir: &Path, value: &serde_json::Value) -> Result<StudyName> {
+    match value.get("study") {
+        None => Ok(StudyName::Point),
+        Some(s) => serde_json::from_value(s.clone())
+            .map_err(|_| anyhow!("{}: {SHARD_INFO} names an unknown study {s}", dir.display())),
+    }
+}
+
+/// Reads `dir`'s description, refusing one from another build, format,
+/// study or configuration than this binary's.
+fn read_info<S: SweepStudy>(dir: &Path) -> Result<ShardInfo<S::Config>> {
+    let d = dir.display();
+    let value = read_value(dir)?;
     let format = value.get("record_format").and_then(|f| f.as_u64());
     if format != Some(u64::from(RECORD_FORMAT)) {
         bail!(
@@ -174,7 +198,15 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
             format.map_or("1 (no record_format)".into(), |f| f.to_string())
         );
     }
-    let info: ShardInfo = serde_json::from_value(value).map_err(|e| {
+    let study = study_of(dir, &value)?;
+    if study != S::NAME {
+        bail!(
+            "{d}: a shard of a sweep of the {} study, not of the {} study",
+            study.as_str(),
+            S::NAME.as_str()
+        );
+    }
+    let info: ShardInfo<S::Config> = serde_json::from_value(value).map_err(|e| {
         anyhow!(
             "{d}: {SHARD_INFO} is damaged: {}",
             crate::engine::config::one_line(&e.to_string())
@@ -191,7 +223,14 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
     let cells = info.grid.count_cells().filter(|&c| c > 0).ok_or_else(|| {
         anyhow!("{d}: {SHARD_INFO} is damaged (its grid has no cells, or too many)")
     })?;
-    if info.grid.spaces.is_empty() || info.grid.trials == 0 {
+    if info.study != S::NAME || info.grid.study != S::NAME {
+        bail!(
+            "{d}: a shard of a sweep of the {} study, not of the {} study",
+            info.study.as_str(),
+            S::NAME.as_str()
+        );
+    }
+    if info.grid.groups().is_empty() || info.grid.trials == 0 {
         bail!("{d}: {SHARD_INFO} is damaged (no spaces or no trials)");
     }
     if info.configs.len() != cells {
@@ -201,7 +240,7 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
         );
     }
     for (cell, stored) in info.configs.iter().enumerate() {
-        if info.grid.config(cell)? != *stored {
+        if info.grid.config::<S>(cell)? != *stored {
             bail!(
                 "{d}: cell {cell}'s configuration differs from what its grid resolves to in this build (preset or default values changed)"
             );
@@ -213,9 +252,9 @@ fn read_info(dir: &Path) -> Result<ShardInfo> {
 /// Reads `dir`'s records: checks the digest, decodes every record (nothing
 /// left over), and checks that they are its units' runs exactly once, in
 /// unit order, each unit's conditions in its cell's order.
-fn read_records(
+fn read_records<C>(
     dir: &Path,
-    info: &ShardInfo,
+    info: &ShardInfo<C>,
     conditions: &[Vec<Condition>],
 ) -> Result<Vec<StoredRecord>> {
     let d = dir.display();
@@ -243,7 +282,7 @@ fn read_records(
     }
     let grid = &info.grid;
     let t = u64::from(grid.trials);
-    let s = grid.spaces.len() as u64;
+    let s = grid.groups().len() as u64;
     let mut next = stored.iter().enumerate();
     for unit in info.units[0]..info.units[1] {
         let cell = unit / (s * t);
@@ -285,10 +324,10 @@ fn read_records(
 /// Reads shard directories, checks that they are every shard of one sweep
 /// exactly once (and each shard whole: digest, decoding, unit coverage), and
 /// returns the grid and the records in unit order.
-pub fn read_shards(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
-    let mut infos: Vec<(ShardInfo, &Path)> = Vec::new();
+pub fn read_shards<S: SweepStudy>(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
+    let mut infos: Vec<(ShardInfo<S::Config>, &Path)> = Vec::new();
     for dir in dirs {
-        infos.push((read_info(dir)?, dir));
+        infos.push((read_info::<S>(dir)?, dir));
     }
     let Some((first, first_dir)) = infos.first() else {
         bail!("no shard directories given");
@@ -337,7 +376,7 @@ pub fn read_shards(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
         }
     }
     infos.sort_by_key(|(i, _)| i.shard);
-    let studies = studies(&grid)?;
+    let studies = studies::<S>(&grid)?;
     let conditions = cell_conditions(&studies);
     let mut out = Vec::new();
     for (info, dir) in &infos {
@@ -350,9 +389,9 @@ pub fn read_shards(dirs: &[&Path]) -> Result<(Grid, Vec<CellRecord>)> {
 
 /// The record a stored one came from (its trial drawn again for the
 /// description).
-fn rebuild(
+fn rebuild<S: SweepStudy>(
     grid: &Grid,
-    studies: &[PointStudy],
+    studies: &[S],
     table: &[String],
     s: &StoredRecord,
 ) -> Result<CellRecord> {
@@ -360,11 +399,10 @@ fn rebuild(
     let study = studies
         .get(cell)
         .ok_or_else(|| anyhow!("a shard record names cell {cell}, which the grid does not have"))?;
-    let space = grid
-        .spaces
+    let group = *grid
+        .groups()
         .get(usize::from(s.space))
-        .ok_or_else(|| anyhow!("a shard record names an unknown space"))?
-        .space();
+        .ok_or_else(|| anyhow!("a shard record names an unknown space or task"))?;
     let name = table
         .get(usize::from(s.condition))
         .ok_or_else(|| anyhow!("a shard record names an unknown condition"))?;
@@ -373,8 +411,8 @@ fn rebuild(
         .into_iter()
         .find(|c| c.name() == name)
         .ok_or_else(|| anyhow!("cell {cell} has no condition {name}"))?;
-    let group = Group::Space(space);
     let trial = study.draw(group, s.trial)?;
+    let (max_steps, dt) = study.limits();
     Ok(CellRecord {
         cell,
         record: Record {
@@ -385,8 +423,8 @@ fn rebuild(
             outcome: Outcome {
                 steps: s.steps,
                 // The protocol's, as every run of the cell has them.
-                max_steps: study.config.world.steps,
-                dt: study.config.controller.dt,
+                max_steps,
+                dt,
                 reached: s.reached,
                 onset_step: s.onset_step,
                 assisted_steps: s.assisted_steps,

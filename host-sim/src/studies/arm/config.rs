@@ -152,6 +152,11 @@ impl ArmConfig {
             .with_context(|| format!("config file {}", path.display()))
     }
 
+    /// The configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
     /// Parses TOML over the defaults.
     pub fn from_toml_over_default(text: &str) -> Result<Self> {
         let c = overlay(&Self::default(), parse_table(text)?)?;
