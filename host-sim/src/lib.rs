@@ -14,8 +14,9 @@
 //! 2. [`board`]: the firmware's side: golden traces ([`board::golden`]),
 //!    hardware-in-the-loop on an emulated board ([`board::hil`]) and the
 //!    instruction-count cases ([`board::instructions`]).
-//! 3. [`sweep`]: parameter grids over a study, their shards, the merge of
-//!    shards and the sweep's report.
+//! 3. [`sweep`]: parameter grids over either study, their shards, the
+//!    merge of shards and the sweep's report; a study report's sensitivity
+//!    table runs as one.
 //! 4. [`studies`]: the two studies, [`studies::point`] and
 //!    [`studies::arm`], each a configuration and an implementation of
 //!    [`engine::Study`].

@@ -51,10 +51,10 @@ pub mod study;
 pub mod sweep;
 pub mod trial;
 
-use crate::analysis::analyse;
 use crate::engine::{Study, run_study};
 use crate::render::output::{BASE_ESTIMATE, OutputDir};
-use crate::render::report::{Sensitivity, console_summary, outputs};
+use crate::render::report::{console_summary, outputs};
+use crate::sweep::study::SweepStudy;
 use anyhow::{Context, Result, bail};
 use std::path::Path;
 use std::path::PathBuf;
@@ -151,7 +151,7 @@ pub fn open_for<S: Study>(study: &S, out: &Path, command: &'static str) -> Resul
 /// Runs a whole study on `threads` and writes every output into `out`
 /// (as `command`'s results): the one path of the point-robot and the arm
 /// studies.
-pub fn run_and_write<S: Study>(
+pub fn run_and_write<S: SweepStudy>(
     study: &S,
     threads: Option<usize>,
     out: &Path,
@@ -166,7 +166,7 @@ pub fn run_and_write<S: Study>(
 
 /// [`run_and_write`] into an opened directory, with more files (made after
 /// the run) written in the same all-or-nothing step.
-pub fn run_and_write_with<S: Study>(
+pub fn run_and_write_with<S: SweepStudy>(
     study: &S,
     pool: &rayon::ThreadPool,
     dir: OutputDir,
@@ -179,16 +179,7 @@ pub fn run_and_write_with<S: Study>(
     let t0 = Instant::now();
     let records = pool.install(|| run_study(study, quiet))?;
     let seconds = t0.elapsed().as_secs_f64();
-    let mut sensitivity = Vec::new();
-    for (label, variant) in study.sensitivity() {
-        let recs = pool.install(|| run_study(&variant, true))?;
-        sensitivity.push(Sensitivity {
-            label,
-            trials: variant.trials(),
-            conditions: variant.conditions(),
-            stats: analyse(&recs, &variant.groups(), &variant.conditions()),
-        });
-    }
+    let sensitivity = pool.install(|| crate::sweep::sensitivity::sensitivity(study))?;
     let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity, &size)?;
     artifacts.extend(extra()?);
     let written = dir.commit(&artifacts)?;

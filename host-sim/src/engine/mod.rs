@@ -113,6 +113,20 @@ impl<'a> Settings<'a> {
     }
 }
 
+/// The report's sensitivity grid as a study declares it: configuration
+/// keys (dotted paths, as the study's configuration prints them) and their
+/// values, which the sweep runs as a grid over the study's configuration
+/// (same seed, fewer trials), one variant per cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensitivityGrid {
+    /// Trials per group of every variant.
+    pub trials: u32,
+    /// Keys every variant sets (over the study's configuration).
+    pub set: Vec<(&'static str, toml::Value)>,
+    /// The factors: a key and its values each.
+    pub factors: Vec<(&'static str, Vec<toml::Value>)>,
+}
+
 /// A study: its groups, how trial `i` of a group is drawn, and how one
 /// condition runs on it. The point-robot study and the arm study implement
 /// it; everything after (records, statistics, report, figures) is shared.
@@ -157,11 +171,9 @@ pub trait Study: Sync {
     fn run(&self, trial: &Self::Trial, condition: Condition, record: bool) -> Result<Outcome>;
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
-    /// The report's sensitivity grid: this study with one parameter changed
-    /// per variant (and fewer trials), each with a label.
-    fn sensitivity(&self) -> Vec<(String, Self)>
-    where
-        Self: Sized;
+    /// The report's sensitivity grid: a small sweep over this study's own
+    /// configuration (`None`: no sensitivity section).
+    fn sensitivity(&self) -> Option<SensitivityGrid>;
     /// The full configuration, for `summary.json`.
     fn config_json(&self) -> serde_json::Value {
         serde_json::to_value(self.config()).unwrap_or_default()

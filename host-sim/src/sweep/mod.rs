@@ -1,19 +1,21 @@
-//! Factorial sweeps of the point-robot study (the paper's future work: "the
-//! interactions between various factors"): a grid of values for any
-//! configuration keys, every cell run through the one study engine with
-//! every scheme on every trial, sliced into shards that run anywhere and
-//! merge into the bytes a single run writes.
+//! Factorial sweeps of a study, the point robots or the arm ([`study`];
+//! the paper's future work: "the interactions between various factors"): a
+//! grid of values for any configuration keys, every cell run through the
+//! one study engine with every scheme on every trial, sliced into shards
+//! that run anywhere and merge into the bytes a single run writes. A study
+//! report's sensitivity table is such a grid too ([`sensitivity`]).
 //!
-//! The work is the list of units `(cell, space, trial)` in that order
+//! The work is the list of units `(cell, group, trial)` in that order
 //! (cells in mixed-radix order, the last factor fastest); shard `K` of `N`
 //! runs units `[floor((K-1) U / N), floor(K U / N))`. A trial's
-//! randomisation depends only on (seed, space, trial), so a unit gives the
+//! randomisation depends only on (seed, group, trial), so a unit gives the
 //! same records wherever it runs, and a merge of every shard is the
 //! unsharded run.
 
 pub mod grid;
 pub mod report;
 pub mod run;
+pub mod sensitivity;
 pub mod shard;
 pub mod study;
 
@@ -70,23 +72,12 @@ pub fn outputs<S: SweepStudy>(
             compared.push(c);
         }
     }
-    let mut by_cell: Vec<Vec<&Record>> = vec![Vec::new(); grid.cells()];
-    for r in records {
-        if let Some(v) = by_cell.get_mut(r.cell) {
-            v.push(&r.record);
-        }
-    }
+    let by_cell = records_by_cell(grid, records);
     let groups: Vec<Group> = grid.groups();
     let Some(layout) = layout else {
         bail!("the grid has no cells");
     };
-    let mut cell_stats = Vec::new();
-    for (cell, rs) in by_cell.iter().enumerate() {
-        let owned: Vec<Record> = rs.iter().map(|r| (*r).clone()).collect();
-        for stats in analyse(&owned, &groups, &conditions[cell]) {
-            cell_stats.push(CellStats { cell, stats });
-        }
-    }
+    let cell_stats = analyse_cells(&groups, &by_cell, &conditions);
 
     let mut artifacts = vec![
         Artifact {
@@ -116,6 +107,34 @@ pub fn outputs<S: SweepStudy>(
         });
     }
     Ok(artifacts)
+}
+
+/// The statistics of every cell in every group: the per-cell summaries of
+/// `cells.csv`, `sweep.json` and a report's sensitivity section.
+fn analyse_cells(
+    groups: &[Group],
+    by_cell: &[Vec<&Record>],
+    conditions: &[Vec<Condition>],
+) -> Vec<CellStats> {
+    let mut cell_stats = Vec::new();
+    for (cell, rs) in by_cell.iter().enumerate() {
+        let owned: Vec<Record> = rs.iter().map(|r| (*r).clone()).collect();
+        for stats in analyse(&owned, groups, &conditions[cell]) {
+            cell_stats.push(CellStats { cell, stats });
+        }
+    }
+    cell_stats
+}
+
+/// Each cell's records, in unit order.
+fn records_by_cell<'a>(grid: &Grid, records: &'a [CellRecord]) -> Vec<Vec<&'a Record>> {
+    let mut by_cell: Vec<Vec<&Record>> = vec![Vec::new(); grid.cells()];
+    for r in records {
+        if let Some(v) = by_cell.get_mut(r.cell) {
+            v.push(&r.record);
+        }
+    }
+    by_cell
 }
 
 fn cells_csv(

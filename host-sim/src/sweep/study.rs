@@ -55,6 +55,8 @@ pub trait SweepStudy: Study + Sized {
     /// A configuration's seed, trials and spaces (none for the arm, which
     /// runs every task): a grid's defaults.
     fn run_of(config: &Self::Config) -> (u64, u32, Vec<SpaceName>);
+    /// The preset a configuration started from (the point robots' only).
+    fn preset_of(config: &Self::Config) -> Option<Preset>;
     /// The protocol's step limit and control period, which every record of
     /// the study carries.
     fn limits(&self) -> (u32, f64);
@@ -79,6 +81,9 @@ impl SweepStudy for PointStudy {
     fn run_of(config: &StudyConfig) -> (u64, u32, Vec<SpaceName>) {
         (config.seed, config.trials, config.spaces.clone())
     }
+    fn preset_of(config: &StudyConfig) -> Option<Preset> {
+        Some(config.preset)
+    }
     fn limits(&self) -> (u32, f64) {
         (self.config.world.steps, self.config.controller.dt)
     }
@@ -101,6 +106,9 @@ impl SweepStudy for ArmStudy {
     }
     fn run_of(config: &ArmConfig) -> (u64, u32, Vec<SpaceName>) {
         (config.seed, config.trials, Vec::new())
+    }
+    fn preset_of(_: &ArmConfig) -> Option<Preset> {
+        None
     }
     fn limits(&self) -> (u32, f64) {
         (self.config.steps, self.config.dt)

@@ -10,7 +10,7 @@ use crate::engine::episode::{Episode, run_episode_in};
 use crate::engine::layout::{Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
-use crate::engine::{Settings, Study, TrialInfo, trial_seed};
+use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, trial_seed};
 use anyhow::{Result, anyhow, bail};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::{GoalSet, ModeSet, Pose, SelectionScheme};
@@ -221,17 +221,13 @@ impl Study for ArmStudy {
         )
     }
 
-    fn sensitivity(&self) -> Vec<(String, Self)> {
+    fn sensitivity(&self) -> Option<SensitivityGrid> {
         // The rotational weight, every condition.
-        [0.1, 0.2, 1.0]
-            .into_iter()
-            .map(|l| {
-                let mut config = self.config.clone();
-                config.trials = config.trials.min(SENSITIVITY_TRIALS);
-                config.rotation_length = l;
-                (format!("rotation_length = {l}"), ArmStudy::mico(config))
-            })
-            .collect()
+        Some(SensitivityGrid {
+            trials: self.config.trials.min(SENSITIVITY_TRIALS),
+            set: Vec::new(),
+            factors: vec![("rotation_length", vec![0.1.into(), 0.2.into(), 1.0.into()])],
+        })
     }
 
     fn protocol(&self) -> String {

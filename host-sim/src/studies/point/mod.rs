@@ -10,7 +10,7 @@ use crate::engine::episode::{Episode, LinkPool, narrow, run_episode_in};
 use crate::engine::layout::{ALPHA, Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
-use crate::engine::{Settings, Study, TrialInfo, trial_seed};
+use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, trial_seed};
 use crate::studies::point::config::StudyConfig;
 use intent_core::rotation::{exp_so3, mul3};
 use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
@@ -227,26 +227,24 @@ impl Study for PointStudy {
         )
     }
 
-    fn sensitivity(&self) -> Vec<(String, Self)> {
+    fn sensitivity(&self) -> Option<SensitivityGrid> {
         // On a board the grid would run thousands of emulated trials more.
         if self.board.is_some() {
-            return Vec::new();
+            return None;
         }
         // ADA's confidence threshold (times n_g), GRD beside it.
-        [1.1, 1.2, 1.4]
-            .into_iter()
-            .map(|t| {
-                let mut config = self.config.clone();
-                config.trials = config.trials.min(SENSITIVITY_TRIALS);
-                config.schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
-                config.no_assistance_control = false;
-                config.controller.selection.adaptive_confidence = t;
-                (
-                    format!("adaptive_confidence = {t}"),
-                    PointStudy::new(config),
-                )
-            })
-            .collect()
+        let schemes = [SelectionScheme::Greedy, SelectionScheme::Adaptive];
+        Some(SensitivityGrid {
+            trials: self.config.trials.min(SENSITIVITY_TRIALS),
+            set: vec![
+                ("schemes", toml::Value::try_from(schemes).ok()?),
+                ("no_assistance_control", false.into()),
+            ],
+            factors: vec![(
+                "controller.selection.adaptive_confidence",
+                vec![1.1.into(), 1.2.into(), 1.4.into()],
+            )],
+        })
     }
 
     fn protocol(&self) -> String {
