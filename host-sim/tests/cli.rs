@@ -237,6 +237,38 @@ fn default_config_prints_and_reads_back() {
 }
 
 #[test]
+fn arm_default_config_prints_and_reads_back() {
+    let o = bin()
+        .args(["config", "--arm", "--print-default"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("trials = 1000") && text.contains("rotation_length = 0.2"));
+    let cfg =
+        std::env::temp_dir().join(format!("host-sim-arm-default-{}.toml", std::process::id()));
+    std::fs::write(&cfg, text.replace("trials = 1000", "trials = 2")).unwrap();
+    let out = tmp("arm-cfg");
+    let o = bin()
+        .args(["--quiet", "arm", "--config", cfg.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("arm_trials.csv")).unwrap();
+    // 2 tasks x 2 trials x 8 conditions (the five schemes, GRD-S, ADA-S, USER).
+    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 8);
+    // The sensitivity grid's three variants, each on both tasks, 2 trials.
+    let report = std::fs::read_to_string(out.join("arm_report.md")).unwrap();
+    for l in ["0.1", "0.2", "1"] {
+        let row = format!("| rotation_length = {l} | 2 | ");
+        assert_eq!(report.matches(&row).count(), 2, "{row}\n{report}");
+    }
+    let _ = std::fs::remove_dir_all(out);
+    let _ = std::fs::remove_file(cfg);
+}
+
+#[test]
 fn trial_command_draws_fig2() {
     let out = tmp("trial");
     let o = bin()
