@@ -184,7 +184,9 @@ class SharedControlCore:
     def on_joy(self, axes: Sequence[float], buttons: Sequence[int]) -> None:
         """The user's command as a Joy: each dimension's axis times
         ``joy_scale`` (a missing axis is zero); a press of ``mode_button``
-        (its rising edge) steps to the next mode."""
+        (its rising edge) is the controller's mode button
+        (``request_switch``): the next mode, and the dimensions of the mode
+        left count as settled for stall-aware selection."""
         self._u = [
             float(axes[a]) * self.joy_scale if 0 <= a < len(axes) else 0.0
             for a in self.joy_axes
@@ -192,8 +194,7 @@ class SharedControlCore:
         if 0 <= self.mode_button < len(buttons):
             pressed = bool(buttons[self.mode_button])
             if pressed and not self._button_was:
-                n = len(self.controller.modes)
-                self.controller.set_mode((self.controller.mode + 1) % n)
+                self.controller.request_switch()
             self._button_was = pressed
 
     def on_pose(self, position: Sequence[float], orientation: Sequence[float]) -> None:
