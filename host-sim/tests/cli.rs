@@ -154,10 +154,17 @@ fn bad_input_gets_one_clear_line_and_writes_nothing() {
     fails_with(&["study", "--config", cfg.to_str().unwrap()], "no_such_key");
     std::fs::write(&cfg, "[controller.ramp]\nrho1_ng = 1.5\nrho2_ng = 1.2\n").unwrap();
     fails_with(&["study", "--config", cfg.to_str().unwrap()], "rho1 < rho2");
+    std::fs::write(&cfg, "schemes = [\"KL\"]\n").unwrap();
+    fails_with(
+        &["study", "--config", cfg.to_str().unwrap()],
+        "must include GRD",
+    );
+    // The Rust variant names of earlier files still read (here as the same
+    // refusal, so the alias was understood).
     std::fs::write(&cfg, "schemes = [\"Kl\"]\n").unwrap();
     fails_with(
         &["study", "--config", cfg.to_str().unwrap()],
-        "must include Greedy",
+        "must include GRD",
     );
     std::fs::write(&cfg, "[world.user]\nkind = \"vertex\"\nspeed = -1.0\n").unwrap();
     fails_with(

@@ -227,7 +227,7 @@ const CONDITIONS_GRID: &str = r#"
 spaces = ["r2"]
 trials = 4
 [grid]
-schemes = [["Greedy", "Entropy"], ["Greedy", "Kl", "Adaptive"]]
+schemes = [["GRD", "ENT"], ["GRD", "KL", "ADA"]]
 no_assistance_control = [false, true]
 "#;
 

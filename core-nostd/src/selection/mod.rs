@@ -53,34 +53,49 @@ use core::fmt;
 use serde::{Deserialize, Serialize};
 
 /// How the next control mode is chosen.
+///
+/// In text formats (TOML, JSON) a scheme is spelled by the paper's
+/// abbreviation (`"GRD"`, `"ENT"`, `"ENT-MAX"`, `"KL"`, `"HEU"`, `"ADA"`);
+/// the Rust variant names (`"Greedy"`, ...) of earlier files are still
+/// read. Binary encodings (postcard) carry the variant's index, unchanged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum SelectionScheme {
     /// GRD, the greedy "maximum potential" baseline (paper §V-A3).
+    #[serde(rename = "GRD", alias = "Greedy")]
     Greedy,
     /// ENT, lowest mean projected entropy (SPEC §4 erratum: argmin).
+    #[serde(rename = "ENT", alias = "Entropy")]
     Entropy,
     /// ENT as the authors' code computes it: highest mean projected entropy.
+    #[serde(rename = "ENT-MAX", alias = "EntropyArgmax")]
     EntropyArgmax,
     /// KL, highest mean information gain.
+    #[serde(rename = "KL", alias = "Kl")]
     Kl,
     /// HEU, the heuristic of the authors' earlier work.
+    #[serde(rename = "HEU", alias = "Heuristic")]
     Heuristic,
     /// ADA, the adaptive scheme of the paper's §VII (SPEC §11): while the
     /// goal distribution is uncertain, the mode an information metric
     /// ([`SelectionParams::adaptive_metric`]) chooses; once it is confident
     /// (`max p >= adaptive_confidence / n_g`), or when every mode scores the
     /// same, GRD's mode, which makes progress toward the predicted goal.
+    #[serde(rename = "ADA", alias = "Adaptive")]
     Adaptive,
 }
 
-/// The information metric the adaptive scheme disambiguates with.
+/// The information metric the adaptive scheme disambiguates with (spelled
+/// `"ENT"`, `"KL"`, `"HEU"` in text formats; the variant names still read).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum InformationMetric {
     /// ENT (argmin of the mean projected entropy).
+    #[serde(rename = "ENT", alias = "Entropy")]
     Entropy,
     /// KL (argmax of the mean information gain).
+    #[serde(rename = "KL", alias = "Kl")]
     Kl,
     /// HEU (argmax of the heuristic).
+    #[serde(rename = "HEU", alias = "Heuristic")]
     Heuristic,
 }
 

@@ -62,7 +62,7 @@ pub fn validate_trials(trials: u32) -> Result<()> {
 /// Checks a study's scheme list: not empty, GRD among them, no repeats.
 pub fn validate_schemes(schemes: &[SelectionScheme]) -> Result<()> {
     if !schemes.contains(&SelectionScheme::Greedy) {
-        bail!("schemes must include Greedy, the baseline of every comparison");
+        bail!("schemes must include GRD, the baseline of every comparison");
     }
     for (i, s) in schemes.iter().enumerate() {
         if schemes[..i].contains(s) {
