@@ -45,13 +45,21 @@ pub struct Success {
     pub stalled: usize,
 }
 
+/// A condition in summaries by its name (`GRD`, `ADA-S`, ...), as every
+/// other file spells it.
+fn by_name<S: serde::Serializer>(c: &Condition, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(c.name())
+}
+
 /// McNemar's test of success, one condition against GRD.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct McNemar {
-    /// The condition.
-    pub a: &'static str,
-    /// The baseline.
-    pub b: &'static str,
+    /// The condition (written by name).
+    #[serde(serialize_with = "by_name")]
+    pub a: Condition,
+    /// The baseline (written by name).
+    #[serde(serialize_with = "by_name")]
+    pub b: Condition,
     /// Trials only `a` reached.
     pub only_a: u64,
     /// Trials only `b` reached.
@@ -65,10 +73,12 @@ pub struct McNemar {
 /// The signed-rank test of one condition against GRD on one metric.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Paired {
-    /// The condition.
-    pub a: &'static str,
-    /// The baseline.
-    pub b: &'static str,
+    /// The condition (written by name).
+    #[serde(serialize_with = "by_name")]
+    pub a: Condition,
+    /// The baseline (written by name).
+    #[serde(serialize_with = "by_name")]
+    pub b: Condition,
     /// `W+` of `a - b`.
     pub w: f64,
     /// z (positive when `a` is larger).
@@ -107,7 +117,7 @@ pub struct MetricStats {
 impl MetricStats {
     /// The paired comparison of `c` against GRD.
     pub fn paired_of(&self, c: Condition) -> Option<&Paired> {
-        self.paired.iter().find(|p| p.a == c.name())
+        self.paired.iter().find(|p| p.a == c)
     }
 
     /// The summary of `c`.
@@ -250,8 +260,8 @@ fn analyse_group(
                     }
                 }
                 McNemar {
-                    a: c.name(),
-                    b: Condition::BASELINE.name(),
+                    a: c,
+                    b: Condition::BASELINE,
                     only_a,
                     only_b,
                     p: mcnemar_exact(only_a, only_b),
@@ -341,8 +351,8 @@ fn paired_row(metric: Metric, c: Condition, a: &[f64], b: &[f64]) -> Paired {
         }
     }
     Paired {
-        a: c.name(),
-        b: Condition::BASELINE.name(),
+        a: c,
+        b: Condition::BASELINE,
         w,
         z,
         p,

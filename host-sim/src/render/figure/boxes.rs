@@ -288,14 +288,19 @@ pub(super) fn draw_groups(root: DrawingArea<SVGBackend<'_>, Shift>, fig: &Figure
                 }
             }
             if let Some(p) = b.p_vs_grd {
+                // One column of stars over each bar (a row of three would
+                // run into its neighbours' when a group has many bars).
                 let (sx, sy) = chart.backend_coord(&(x, fig.y_max * 1.04));
-                plot_area
-                    .draw(&Text::new(
-                        stars(p),
-                        (sx, sy),
-                        font(8.0).pos(Pos::new(HPos::Center, VPos::Bottom)),
-                    ))
-                    .map_err(err)?;
+                let step = (pt(8.0) * 1.24 * 0.5).round() as i32;
+                for k in 0..stars(p).len() as i32 {
+                    plot_area
+                        .draw(&Text::new(
+                            "*",
+                            (sx, sy - k * step),
+                            font(8.0).pos(Pos::new(HPos::Center, VPos::Bottom)),
+                        ))
+                        .map_err(err)?;
+                }
             }
         }
     }
@@ -414,7 +419,7 @@ pub fn study_figures(
                     .map(|(c, s)| BoxData {
                         condition: *c,
                         values: vec![s.rate, s.wilson_95[0], s.wilson_95[1]],
-                        p_vs_grd: g.mcnemar.iter().find(|m| m.a == c.name()).map(|m| m.p_holm),
+                        p_vs_grd: g.mcnemar.iter().find(|m| m.a == *c).map(|m| m.p_holm),
                     })
                     .collect(),
             })

@@ -67,7 +67,7 @@ fn success_section(r: &mut String, layout: &Layout, stats: &[GroupStats]) {
     let _ = writeln!(r, "|---|---|---:|---|---:|---:|---:|---:|");
     for g in stats {
         for (c, s) in &g.success {
-            let mc = g.mcnemar.iter().find(|m| m.a == c.name());
+            let mc = g.mcnemar.iter().find(|m| m.a == *c);
             let _ = writeln!(
                 r,
                 "| {} | {} | {:.3} | {:.3}-{:.3} | {} | {} | {} | {} / {} |",

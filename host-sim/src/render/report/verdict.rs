@@ -45,7 +45,7 @@ pub fn verdict_against_grd(
 ) -> Option<(bool, Vec<String>)> {
     let (_, s_ada) = g.success.iter().find(|(c, _)| *c == ada)?;
     let (_, s_grd) = g.success.iter().find(|(c, _)| *c == Condition::BASELINE)?;
-    let mc = g.mcnemar.iter().find(|m| m.a == ada.name())?;
+    let mc = g.mcnemar.iter().find(|m| m.a == ada)?;
     let mut parts = Vec::new();
     let success_ok = s_ada.rate >= s_grd.rate || mc.p_holm >= ALPHA;
     parts.push(format!(
