@@ -141,6 +141,26 @@ pub struct GroupStats {
     pub mcnemar: Vec<McNemar>,
     /// Per metric, in [`Metric::ALL`] order.
     pub metrics: Vec<MetricStats>,
+    /// ADA-S against GRD-S, when both run.
+    pub stall_aware_pair: Option<HeadToHead>,
+}
+
+/// One stall-aware condition against the other (ADA-S against GRD-S, SPEC
+/// §12) on success and ADA's four paired criteria; each a single
+/// comparison, so `p_holm = p`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeadToHead {
+    /// Success, McNemar.
+    pub mcnemar: McNemar,
+    /// Time to goal, onset, total assistance, accuracy: signed-rank.
+    pub paired: Vec<(Metric, Paired)>,
+}
+
+impl HeadToHead {
+    /// The paired comparison on `m`.
+    pub fn paired_of(&self, m: Metric) -> Option<&Paired> {
+        self.paired.iter().find(|(x, _)| *x == m).map(|(_, p)| p)
+    }
 }
 
 impl GroupStats {
@@ -276,6 +296,11 @@ fn analyse_group(
         rows
     };
     let mcnemar: Vec<McNemar> = families.iter().flat_map(|f| mcnemar_family(f)).collect();
+    let (ada_s, grd_s) = (
+        Condition::StallAware(intent_core::SelectionScheme::Adaptive),
+        Condition::StallAware(intent_core::SelectionScheme::Greedy),
+    );
+    let stall_aware_pair = head_to_head(ada_s, grd_s, col(ada_s), col(grd_s));
 
     let metrics = Metric::ALL
         .iter()
@@ -307,7 +332,7 @@ fn analyse_group(
                 .flat_map(|family| {
                     let mut rows: Vec<Paired> = family
                         .iter()
-                        .map(|&c| paired_row(m, c, &values(c), &base_v))
+                        .map(|&c| paired_row(m, c, Condition::BASELINE, &values(c), &base_v))
                         .collect();
                     let adj = holm(&rows.iter().map(|p| p.p).collect::<Vec<_>>());
                     for (p, h) in rows.iter_mut().zip(adj) {
@@ -334,10 +359,51 @@ fn analyse_group(
         success,
         mcnemar,
         metrics,
+        stall_aware_pair,
     }
 }
 
-fn paired_row(metric: Metric, c: Condition, a: &[f64], b: &[f64]) -> Paired {
+/// `a` against `b` on success and ADA's criteria, when both have trials.
+fn head_to_head(a: Condition, b: Condition, ra: &[&Record], rb: &[&Record]) -> Option<HeadToHead> {
+    if ra.is_empty() || ra.len() != rb.len() {
+        return None;
+    }
+    let (mut only_a, mut only_b) = (0, 0);
+    for (x, y) in ra.iter().zip(rb) {
+        match (x.outcome.reached, y.outcome.reached) {
+            (true, false) => only_a += 1,
+            (false, true) => only_b += 1,
+            _ => {}
+        }
+    }
+    let p = mcnemar_exact(only_a, only_b);
+    let paired = [
+        Metric::TimeToGoal,
+        Metric::Onset,
+        Metric::TotalAssistance,
+        Metric::Accuracy,
+    ]
+    .iter()
+    .map(|&m| {
+        let va: Vec<f64> = ra.iter().map(|r| value(m, r)).collect();
+        let vb: Vec<f64> = rb.iter().map(|r| value(m, r)).collect();
+        (m, paired_row(m, a, b, &va, &vb))
+    })
+    .collect();
+    Some(HeadToHead {
+        mcnemar: McNemar {
+            a,
+            b,
+            only_a,
+            only_b,
+            p,
+            p_holm: p,
+        },
+        paired,
+    })
+}
+
+fn paired_row(metric: Metric, c: Condition, base: Condition, a: &[f64], b: &[f64]) -> Paired {
     let SignedRank { w, z, p, .. } = signed_rank(a, b);
     let (mut wins, mut losses, mut ties) = (0, 0, 0);
     for (&x, &y) in a.iter().zip(b) {
@@ -352,7 +418,7 @@ fn paired_row(metric: Metric, c: Condition, a: &[f64], b: &[f64]) -> Paired {
     }
     Paired {
         a: c,
-        b: Condition::BASELINE,
+        b: base,
         w,
         z,
         p,
@@ -376,6 +442,17 @@ pub fn group_json(g: &GroupStats) -> serde_json::Value {
         .collect();
     out.insert("success".into(), success.into());
     out.insert("mcnemar".into(), serde_json::json!(g.mcnemar));
+    if let Some(h) = &g.stall_aware_pair {
+        let paired: serde_json::Map<String, serde_json::Value> = h
+            .paired
+            .iter()
+            .map(|(m, p)| (m.name().to_string(), serde_json::json!(p)))
+            .collect();
+        out.insert(
+            "ada_s_vs_grd_s".into(),
+            serde_json::json!({"mcnemar": h.mcnemar, "paired": paired}),
+        );
+    }
     for m in &g.metrics {
         let schemes: serde_json::Map<String, serde_json::Value> = m
             .summaries

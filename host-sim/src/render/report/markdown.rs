@@ -199,6 +199,28 @@ fn stall_aware_section(
             );
         }
         let _ = writeln!(r);
+        let pairs: Vec<_> = stats
+            .iter()
+            .filter_map(|g| verdict_ada_s_vs_grd_s(g).map(|v| (g, v)))
+            .collect();
+        if !pairs.is_empty() {
+            let _ = writeln!(
+                r,
+                "ADA-S against GRD-S, by the same criteria (each a single comparison):\n"
+            );
+            let _ = writeln!(r, "| {} | holds | evidence |", layout.group_column);
+            let _ = writeln!(r, "|---|---|---|");
+            for (g, (ok, parts)) in &pairs {
+                let _ = writeln!(
+                    r,
+                    "| {} | {} | {} |",
+                    g.group.title(),
+                    yes(*ok),
+                    parts.join("; ")
+                );
+            }
+            let _ = writeln!(r);
+        }
     }
 }
 

@@ -18,7 +18,8 @@ mod verdict;
 pub use markdown::report_md;
 pub use robustness::{RobustnessRun, robustness_csv, robustness_md};
 pub use verdict::{
-    Verdict, adaptive_verdict, paired_verdict, unpaired_verdict, verdict_against_grd,
+    Verdict, adaptive_verdict, paired_verdict, unpaired_verdict, verdict_ada_s_vs_grd_s,
+    verdict_against_grd,
 };
 
 /// One variant of the sensitivity grid, analysed.
@@ -171,6 +172,63 @@ mod tests {
                 path: vec![],
             },
         }
+    }
+
+    #[test]
+    fn ada_s_is_judged_against_grd_s_on_the_same_trials() {
+        // 30 trials, GRD present as every analysis needs. ADA-S starts
+        // assisting earlier than GRD-S on every trial (onset (20 + i)/100
+        // against (50 + 2i)/100: W+ = 0, z = -4.772 as in the test below)
+        // and is more accurate on every one; both reach the goal on all 30
+        // trials, so McNemar has no discordant pair (p = 1, at least as
+        // good), time to goal ties everywhere (steps are equal: no
+        // different) and total assistance ties (assisted steps equal), so
+        // the criteria fail on total assistance alone.
+        let ada_s = Condition::StallAware(SelectionScheme::Adaptive);
+        let grd_s = Condition::StallAware(SelectionScheme::Greedy);
+        let conds = [Condition::BASELINE, grd_s, ada_s];
+        let mut records = Vec::new();
+        for i in 0..30 {
+            records.push(record(i, Condition::BASELINE, 50 + 2 * i, 80));
+            records.push(record(i, grd_s, 50 + 2 * i, 60 - i));
+            records.push(record(i, ada_s, 20 + i, 80));
+        }
+        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds);
+        let h = stats[0].stall_aware_pair.as_ref().unwrap();
+        assert_eq!((h.mcnemar.a, h.mcnemar.b), (ada_s, grd_s));
+        assert_eq!((h.mcnemar.only_a, h.mcnemar.only_b), (0, 0));
+        assert_eq!(h.mcnemar.p, 1.0);
+        let onset = h.paired_of(Metric::Onset).unwrap();
+        assert!((onset.z + 4.772).abs() < 1e-3, "{onset:?}");
+        assert_eq!((onset.a, onset.b), (ada_s, grd_s));
+        let (ok, parts) = verdict_ada_s_vs_grd_s(&stats[0]).unwrap();
+        assert!(!ok, "{parts:?}");
+        assert!(parts[0].contains("at least as good"), "{parts:?}");
+        assert!(
+            parts.iter().any(|p| p.starts_with("onset better")),
+            "{parts:?}"
+        );
+        assert!(
+            parts.iter().any(|p| p.starts_with("accuracy better")),
+            "{parts:?}"
+        );
+        assert!(
+            parts
+                .iter()
+                .any(|p| p.starts_with("total_assistance no different")),
+            "{parts:?}"
+        );
+        // Without GRD-S there is nothing to compare.
+        let only = [Condition::BASELINE, ada_s];
+        let r: Vec<Record> = records
+            .into_iter()
+            .filter(|r| r.condition != grd_s)
+            .collect();
+        assert!(
+            analyse(&r, &[Group::Space(Space::R2)], &only)[0]
+                .stall_aware_pair
+                .is_none()
+        );
     }
 
     #[test]

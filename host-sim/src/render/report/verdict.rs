@@ -1,7 +1,7 @@
 //! The verdicts on the paper's claims and on ADA's and the stall-aware
 //! schemes' criteria, from a group's statistics.
 
-use crate::analysis::GroupStats;
+use crate::analysis::{GroupStats, McNemar, Paired};
 use crate::engine::catalog::{Condition, Metric};
 use crate::engine::layout::{ALPHA, Claim, Unpaired};
 use intent_core::SelectionScheme;
@@ -43,15 +43,36 @@ pub fn verdict_against_grd(
     ada: Condition,
     stalls: bool,
 ) -> Option<(bool, Vec<String>)> {
-    let (_, s_ada) = g.success.iter().find(|(c, _)| *c == ada)?;
-    let (_, s_grd) = g.success.iter().find(|(c, _)| *c == Condition::BASELINE)?;
-    let mc = g.mcnemar.iter().find(|m| m.a == ada)?;
+    let mc = g
+        .mcnemar
+        .iter()
+        .find(|m| m.a == ada && m.b == Condition::BASELINE)?;
+    criteria(g, mc, |m| g.metric(m)?.paired_of(ada), stalls)
+}
+
+/// ADA-S against GRD-S by the same criteria (SPEC §12), when both run.
+pub fn verdict_ada_s_vs_grd_s(g: &GroupStats) -> Option<(bool, Vec<String>)> {
+    let h = g.stall_aware_pair.as_ref()?;
+    criteria(g, &h.mcnemar, |m| h.paired_of(m), true)
+}
+
+/// At least as good as `mc.b` on success and time to goal, better on onset,
+/// total assistance and accuracy; the evidence in words.
+fn criteria<'g>(
+    g: &'g GroupStats,
+    mc: &McNemar,
+    paired_of: impl Fn(Metric) -> Option<&'g Paired>,
+    stalls: bool,
+) -> Option<(bool, Vec<String>)> {
+    let (a, b) = (mc.a, mc.b);
+    let (_, s_a) = g.success.iter().find(|(c, _)| *c == a)?;
+    let (_, s_b) = g.success.iter().find(|(c, _)| *c == b)?;
     let mut parts = Vec::new();
-    let success_ok = s_ada.rate >= s_grd.rate || mc.p_holm >= ALPHA;
+    let success_ok = s_a.rate >= s_b.rate || mc.p_holm >= ALPHA;
     parts.push(format!(
         "success {:.3} vs {:.3} (McNemar p_Holm {}): {}",
-        s_ada.rate,
-        s_grd.rate,
+        s_a.rate,
+        s_b.rate,
         fmt_p(mc.p_holm),
         if success_ok {
             "at least as good"
@@ -61,11 +82,12 @@ pub fn verdict_against_grd(
     ));
     if !success_ok || stalls {
         parts.push(format!(
-            "{} of its {} unreached trials stalled in a finished mode (GRD: {} of {})",
-            s_ada.stalled,
-            s_ada.n - s_ada.reached,
-            s_grd.stalled,
-            s_grd.n - s_grd.reached
+            "{} of its {} unreached trials stalled in a finished mode ({}: {} of {})",
+            s_a.stalled,
+            s_a.n - s_a.reached,
+            b.name(),
+            s_b.stalled,
+            s_b.n - s_b.reached
         ));
     }
     let mut ok = success_ok;
@@ -75,7 +97,7 @@ pub fn verdict_against_grd(
         (Metric::TotalAssistance, true),
         (Metric::Accuracy, true),
     ] {
-        let p = g.metric(m)?.paired_of(ada)?;
+        let p = paired_of(m)?;
         let is_better = better(m, p.z) && p.p_holm < ALPHA;
         let is_worse = better(m, -p.z) && p.p_holm < ALPHA;
         let this_ok = if need_better { is_better } else { !is_worse };
