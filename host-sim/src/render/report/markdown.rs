@@ -166,21 +166,27 @@ fn stall_aware_section(
     stats: &[GroupStats],
     conditions: &[Condition],
 ) {
-    let stall_aware: Vec<_> = stats
+    // Per group, each stall-aware condition against GRD, then ADA-S
+    // against GRD-S when both run.
+    let rows: Vec<_> = stats
         .iter()
         .flat_map(|g| {
-            conditions
+            let against_grd = conditions
                 .iter()
                 .copied()
                 .filter(|c| c.stall_aware())
-                .filter_map(move |c| verdict_against_grd(g, c, true).map(|v| (g, c, v)))
+                .filter_map(move |c| {
+                    verdict_against_grd(g, c, true).map(|v| (g, c.name().to_string(), v))
+                });
+            let pair = verdict_ada_s_vs_grd_s(g).map(|v| (g, "ADA-S vs GRD-S".to_string(), v));
+            against_grd.chain(pair)
         })
         .collect();
-    if !stall_aware.is_empty() {
+    if !rows.is_empty() {
         let _ = writeln!(r, "## Stall-aware selection against GRD\n");
         let _ = writeln!(
             r,
-            "The schemes with SPEC §12's settled-dimension filter (only modes with a dimension the user has not finished are scored), judged by ADA's criteria: at least as good as GRD on success (McNemar) and time to goal (signed-rank), better on onset, total assistance and accuracy (signed-rank, p_Holm < {ALPHA}). Stalled: unreached trials that ended in a mode every dimension of which was within one user step of the goal.\n"
+            "The schemes with SPEC §12's settled-dimension filter (only modes with a dimension the user has not finished are scored), judged by ADA's criteria: at least as good as GRD on success (McNemar) and time to goal (signed-rank), better on onset, total assistance and accuracy (signed-rank, p_Holm < {ALPHA}); the row ADA-S vs GRD-S applies the same criteria to ADA-S against GRD-S (each a single comparison). Stalled: unreached trials that ended in a mode every dimension of which was within one user step of the goal.\n"
         );
         let _ = writeln!(
             r,
@@ -188,39 +194,17 @@ fn stall_aware_section(
             layout.group_column
         );
         let _ = writeln!(r, "|---|---|---|---|");
-        for (g, c, (ok, parts)) in &stall_aware {
+        for (g, label, (ok, parts)) in &rows {
             let _ = writeln!(
                 r,
                 "| {} | {} | {} | {} |",
                 g.group.title(),
-                c.name(),
+                label,
                 yes(*ok),
                 parts.join("; ")
             );
         }
         let _ = writeln!(r);
-        let pairs: Vec<_> = stats
-            .iter()
-            .filter_map(|g| verdict_ada_s_vs_grd_s(g).map(|v| (g, v)))
-            .collect();
-        if !pairs.is_empty() {
-            let _ = writeln!(
-                r,
-                "ADA-S against GRD-S, by the same criteria (each a single comparison):\n"
-            );
-            let _ = writeln!(r, "| {} | holds | evidence |", layout.group_column);
-            let _ = writeln!(r, "|---|---|---|");
-            for (g, (ok, parts)) in &pairs {
-                let _ = writeln!(
-                    r,
-                    "| {} | {} | {} |",
-                    g.group.title(),
-                    yes(*ok),
-                    parts.join("; ")
-                );
-            }
-            let _ = writeln!(r);
-        }
     }
 }
 
