@@ -6,7 +6,8 @@ use crate::inference::{Evidence, InferenceError};
 use crate::pose::{Kinematics, ModelError, PoseError, dimension_weights, unweigh, weigh};
 use crate::sampling::SplitMix64;
 use crate::selection::{
-    SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
+    Projector, SelectionContext, SelectionError, SelectionJob, SelectionParams, SelectionScheme,
+    Serial,
 };
 use crate::settle::SettleFilter;
 use crate::{
@@ -291,6 +292,30 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
     /// the current mode's command set) at robot state `state`, blend, and
     /// every `select_every` ticks choose the mode for the next ones.
     pub fn tick(&mut self, u_h: &Command<R>, state: &K::State) -> Result<TickOutput<R>, TickError> {
+        self.tick_inner(u_h, state, None::<&mut Serial>)
+    }
+
+    /// [`tick`](Self::tick) for a host: when the selection budget is
+    /// unlimited (`selection_budget` 0), a selection this tick starts runs
+    /// to the end through `projector` ([`SelectionJob::run_with`]), which
+    /// may project its rollouts side by side or from a memo. The output is
+    /// `tick`'s, bit for bit, for any projector that keeps the
+    /// [`Projector`] contract; with a budget the projector is not used.
+    pub fn tick_with<P: Projector<R, K>>(
+        &mut self,
+        u_h: &Command<R>,
+        state: &K::State,
+        projector: &mut P,
+    ) -> Result<TickOutput<R>, TickError> {
+        self.tick_inner(u_h, state, Some(projector))
+    }
+
+    fn tick_inner<P: Projector<R, K>>(
+        &mut self,
+        u_h: &Command<R>,
+        state: &K::State,
+        projector: Option<&mut P>,
+    ) -> Result<TickOutput<R>, TickError> {
         if u_h.iter().any(|x| !x.r_is_finite()) {
             return Err(TickError::NonFiniteCommand);
         }
@@ -362,7 +387,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             });
         }
         let mut mode_changed = false;
-        if let Some(choice) = self.run_selection() {
+        if let Some(choice) = self.run_selection(projector) {
             let new = choice as u8;
             mode_changed = new != self.mode;
             self.mode = new;
@@ -379,7 +404,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
 
     /// Advances a running selection by this tick's budget; the chosen mode
     /// when it completes.
-    fn run_selection(&mut self) -> Option<usize> {
+    fn run_selection<P: Projector<R, K>>(&mut self, projector: Option<&mut P>) -> Option<usize> {
         // The job runs where it is kept: no copy of it on the stack.
         let job = self.job.as_mut()?;
         let ctx = SelectionContext {
@@ -396,7 +421,10 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             0 => u32::MAX,
             b => b,
         };
-        let done = job.run(&ctx, budget);
+        let done = match projector {
+            Some(p) if budget == u32::MAX => Some(job.run_with(&ctx, p)),
+            _ => job.run(&ctx, budget),
+        };
         if done.is_some() {
             self.job = None;
         }

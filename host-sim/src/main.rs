@@ -17,8 +17,18 @@ struct Cli {
     /// Hide the progress bar.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Whether a trial's conditions share projected rollouts; the results
+    /// are identical either way.
+    #[arg(long, global = true, value_enum, default_value_t = Switch::On)]
+    memo: Switch,
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Switch {
+    On,
+    Off,
 }
 
 #[derive(Subcommand, Debug)]
@@ -84,6 +94,7 @@ fn run() -> Result<()> {
         }
     };
     let quiet = cli.quiet;
+    host_sim::engine::projection::set_memo(cli.memo == Switch::On);
     match cli.command.unwrap_or(Command::Study(Default::default())) {
         Command::Study(a) => commands::study::run(a, quiet),
         Command::Trial(a) => commands::trial::run(a),

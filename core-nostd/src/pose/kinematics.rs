@@ -76,7 +76,7 @@ impl<R: Real> HeldCommand<R> {
 pub trait Kinematics<R: Real> {
     /// The robot's configuration (a pose for a point robot, joint angles for
     /// an arm).
-    type State: Copy + fmt::Debug;
+    type State: Copy + fmt::Debug + 'static;
     /// The task space, which goals must share.
     fn space(&self) -> Space;
     /// The robot's pose in the task space.
@@ -97,6 +97,13 @@ pub trait Kinematics<R: Real> {
     /// [`Controller::new`]: crate::Controller::new
     fn check_model(&self) -> Result<(), ModelError> {
         Ok(())
+    }
+    /// The model as a [`PointRobot`], when it is one: its state is its
+    /// pose and a step is [`Pose::step`]. A host keys cached rollouts on a
+    /// point robot's pose, and projects them with code written for point
+    /// robots; `None` (the default) for every other model.
+    fn point_robot(&self) -> Option<PointRobot> {
+        None
     }
 }
 
@@ -120,6 +127,9 @@ impl<R: Real> Kinematics<R> for PointRobot {
     }
     fn step_held(&self, state: &Pose<R>, held: &HeldCommand<R>) -> Pose<R> {
         state.step_held(held)
+    }
+    fn point_robot(&self) -> Option<PointRobot> {
+        Some(*self)
     }
     fn validate(&self, state: &Pose<R>) -> Result<(), PoseError> {
         if state.space() != self.space {

@@ -1,13 +1,15 @@
 //! The one executor of selection plans: [`SelectionJob`].
 
 use super::plan::mask;
+use super::projector::{BATCH, Projector};
 use super::schemes::{Catalog, projection_steps, rollouts};
 use super::{
-    ModeChoice, Plan, Rollout, SelectionContext, SelectionParams, SelectionScheme, Snapshot, choose,
+    Horizon, ModeChoice, Plan, Rollout, SelectionContext, SelectionParams, SelectionScheme,
+    Snapshot, choose,
 };
 use crate::pose::Kinematics;
 use crate::sampling::SplitMix64;
-use crate::{GoalDistribution, MAX_MODES, ModeSet, Real};
+use crate::{Command, GoalDistribution, MAX_MODES, ModeSet, Real};
 
 /// A mode selection that can be run in slices: each call to
 /// [`run`](Self::run) does at most `budget` projection steps (one inference
@@ -191,16 +193,154 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 *index += 1;
             }
         }
-        let mut scores = [R::zero(); MAX_MODES];
-        let maximise = plan.score(ctx, &at, totals, &mut scores);
-        let n_modes = ctx.modes.len();
-        mask(&mut scores, at.candidates, n_modes);
-        let mode = choose(
-            scores.get(..n_modes).unwrap_or(&[]),
-            *current,
-            maximise,
-            ctx.params.tie_tolerance,
-        );
-        Some(ModeChoice { mode, scores })
+        Some(finish(plan, ctx, &at, totals, *current))
     }
+
+    /// Runs the job's scheme to the end in one call, its rollouts in
+    /// batches through `projector` (see [`Projector`]). The choice is
+    /// [`run`](Self::run)'s with an unlimited budget, bit for bit, whatever
+    /// the projector (as long as it keeps its contract).
+    pub fn run_with<K: Kinematics<R, State = S>, J: Projector<R, K>>(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        projector: &mut J,
+    ) -> ModeChoice<R> {
+        let plan = Catalog::new(self.scheme, ctx.params, &self.p0, ctx.goals.len());
+        self.run_plan_with(&plan, ctx, projector)
+    }
+
+    /// [`run_with`](Self::run_with) for any [`Plan`]. A job that a sliced
+    /// [`run_plan`](Self::run_plan) has already started is finished the
+    /// sliced way, so the two can be mixed.
+    pub fn run_plan_with<P: Plan<R>, K: Kinematics<R, State = S>, J: Projector<R, K>>(
+        &mut self,
+        plan: &P,
+        ctx: &SelectionContext<'_, R, K>,
+        projector: &mut J,
+    ) -> ModeChoice<R> {
+        if self.group != 0 || self.index != 0 || !self.rollout.idle() {
+            // Each call does at least one step, so this ends.
+            loop {
+                if let Some(choice) = self.run_plan(plan, ctx, u32::MAX) {
+                    return choice;
+                }
+            }
+        }
+        let Self {
+            current,
+            p0,
+            x0,
+            candidates,
+            group,
+            rollout,
+            totals,
+            rng,
+            ..
+        } = self;
+        let at = Snapshot {
+            p0,
+            x0,
+            candidates: *candidates,
+        };
+        let groups = plan.groups(ctx).min(MAX_MODES);
+        let horizon = plan.horizon(ctx);
+        let mut batch = Batch::new(*rollout);
+        for g in 0..groups {
+            for i in 0..plan.rollouts(ctx, &at, g) {
+                // Commands are drawn in the sliced job's order (the only
+                // draws from `rng`), so sampled users get the same commands.
+                let u = plan.command(ctx, &at, g, i, rng);
+                if batch.push(g, u) {
+                    batch.flush(plan, ctx, &at, horizon, projector, totals);
+                }
+            }
+        }
+        batch.flush(plan, ctx, &at, horizon, projector, totals);
+        *group = groups;
+        finish(plan, ctx, &at, totals, *current)
+    }
+}
+
+/// Rollouts waiting to be projected, with the group each belongs to.
+struct Batch<R: Real, S: Copy> {
+    commands: [Command<R>; BATCH],
+    groups: [usize; BATCH],
+    rollouts: [Rollout<R, S>; BATCH],
+    len: usize,
+}
+
+impl<R: Real, S: Copy> Batch<R, S> {
+    fn new(blank: Rollout<R, S>) -> Self {
+        Self {
+            commands: [Command::zeros(); BATCH],
+            groups: [0; BATCH],
+            rollouts: [blank; BATCH],
+            len: 0,
+        }
+    }
+
+    /// Adds a rollout of group `group`; true when the batch is full.
+    fn push(&mut self, group: usize, u: Command<R>) -> bool {
+        if let (Some(c), Some(g)) = (
+            self.commands.get_mut(self.len),
+            self.groups.get_mut(self.len),
+        ) {
+            *c = u;
+            *g = group;
+            self.len += 1;
+        }
+        self.len >= BATCH
+    }
+
+    /// Projects the batch and adds each rollout's value to its group's
+    /// total, in the order the rollouts were pushed (the sliced job's
+    /// order of summation).
+    fn flush<P: Plan<R>, K: Kinematics<R, State = S>, J: Projector<R, K>>(
+        &mut self,
+        plan: &P,
+        ctx: &SelectionContext<'_, R, K>,
+        at: &Snapshot<'_, R, S>,
+        horizon: Horizon,
+        projector: &mut J,
+        totals: &mut [R; MAX_MODES],
+    ) {
+        let n = self.len.min(BATCH);
+        self.len = 0;
+        if n == 0 {
+            return;
+        }
+        let (Some(commands), Some(out)) = (self.commands.get(..n), self.rollouts.get_mut(..n))
+        else {
+            return;
+        };
+        projector.project(ctx, at, horizon, commands, out);
+        for (r, &g) in out.iter().zip(&self.groups) {
+            let value = plan.value(ctx, at, r);
+            if let Some(total) = totals.get_mut(g) {
+                *total += value;
+            }
+        }
+    }
+}
+
+/// The modes' scores from the groups' totals, the modes that are not
+/// candidates masked, and the tie rule's choice.
+fn finish<R: Real, P: Plan<R>, K: Kinematics<R>>(
+    plan: &P,
+    ctx: &SelectionContext<'_, R, K>,
+    at: &Snapshot<'_, R, K::State>,
+    totals: &[R; MAX_MODES],
+    current: usize,
+) -> ModeChoice<R> {
+    let mut scores = [R::zero(); MAX_MODES];
+    let maximise = plan.score(ctx, at, totals, &mut scores);
+    let n_modes = ctx.modes.len();
+    mask(&mut scores, at.candidates, n_modes);
+    let mode = choose(
+        scores.get(..n_modes).unwrap_or(&[]),
+        current,
+        maximise,
+        ctx.params.tie_tolerance,
+    );
+    ModeChoice { mode, scores }
 }

@@ -31,6 +31,7 @@
 mod job;
 mod params;
 mod plan;
+mod projector;
 mod rollout;
 mod schemes;
 mod tie;
@@ -41,6 +42,7 @@ mod tests;
 pub use job::SelectionJob;
 pub use params::{SelectionError, SelectionParams};
 pub use plan::{Plan, Snapshot};
+pub use projector::{BATCH, Projector, Serial};
 pub use rollout::{Horizon, Rollout};
 pub use schemes::{Adaptive, Catalog, Greedy, Heuristic, Information, Metric, heuristic_metric};
 pub use tie::{all_tie, choose, ties};

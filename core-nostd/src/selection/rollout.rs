@@ -71,6 +71,24 @@ impl<R: Real, S: Copy> Rollout<R, S> {
         }
     }
 
+    /// A whole rollout: `u` held from `(p0, x0)` for `horizon` (what the
+    /// sliced job computes for it, in one call; a
+    /// [`Projector`](super::Projector) must give the same bits).
+    pub fn run<K: Kinematics<R, State = S>>(
+        ctx: &SelectionContext<'_, R, K>,
+        u: &Command<R>,
+        p0: &GoalDistribution<R>,
+        x0: &S,
+        horizon: Horizon,
+    ) -> Self {
+        let mut r = Self::new(*p0, *x0);
+        r.start(ctx, u, p0, x0);
+        // A horizon has at most u16::MAX periods: this budget never runs out.
+        let mut budget = u32::MAX;
+        r.advance(ctx, horizon, &mut budget);
+        r
+    }
+
     /// `p(t; u_h)`: after the horizon once the rollout is done.
     pub fn p(&self) -> &GoalDistribution<R> {
         &self.p

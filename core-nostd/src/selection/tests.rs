@@ -523,3 +523,90 @@ fn a_toy_scheme_runs_through_the_same_sliced_job() {
         );
     }
 }
+
+/// Projects each batch back to front: a different order of work, the same
+/// rollouts, so a correct projector all the same.
+struct BackToFront;
+
+impl<K: Kinematics<f64>> Projector<f64, K> for BackToFront {
+    fn project(
+        &mut self,
+        ctx: &SelectionContext<'_, f64, K>,
+        at: &Snapshot<'_, f64, K::State>,
+        horizon: Horizon,
+        commands: &[Command<f64>],
+        out: &mut [Rollout<f64, K::State>],
+    ) {
+        for (u, r) in commands.iter().zip(out.iter_mut()).rev() {
+            *r = Rollout::run(ctx, u, at.p0, at.x0, horizon);
+        }
+    }
+}
+
+/// Breaks the contract: the last rollout of every batch is left at its
+/// snapshot, as a projector that lost a lane would.
+struct DropsTheLast;
+
+impl<K: Kinematics<f64>> Projector<f64, K> for DropsTheLast {
+    fn project(
+        &mut self,
+        ctx: &SelectionContext<'_, f64, K>,
+        at: &Snapshot<'_, f64, K::State>,
+        horizon: Horizon,
+        commands: &[Command<f64>],
+        out: &mut [Rollout<f64, K::State>],
+    ) {
+        let n = commands.len().saturating_sub(1);
+        Serial.project(ctx, at, horizon, &commands[..n], &mut out[..n]);
+    }
+}
+
+#[test]
+fn a_batched_selection_chooses_what_the_sliced_one_does() {
+    // The sampled projection has 2 modes x 2 goals x 5 samples = 20
+    // rollouts, more than one batch of 16, so batches cross groups; the
+    // vertices have 4 (one batch). Every scheme, ADA either side of its
+    // threshold, the serial projector and one that works back to front,
+    // from a fresh job and from one a slice has started: all give the
+    // sliced job's scores bit for bit.
+    let (goals, state) = scene();
+    let inference = Inference::paper_dnf();
+    let modes = ModeSet::singles(2).unwrap();
+    let scale = [[1.0; MAX_DIMS]; MAX_GOALS];
+    let kinematics = PointRobot { space: Space::R2 };
+    for params in [SelectionParams::paper(), sampled()] {
+        let ctx = SelectionContext {
+            kinematics: &kinematics,
+            goals: &goals,
+            inference: &inference,
+            dt: 0.1,
+            params: &params,
+            modes: &modes,
+            greedy_scale: &scale,
+            weights: None,
+        };
+        for probs in [[0.5, 0.5], [0.7, 0.3]] {
+            let p = GoalDistribution::from_probabilities(&probs).unwrap();
+            for scheme in SelectionScheme::ALL {
+                let sliced = select_mode_seeded(&ctx, scheme, &p, &state, 0, 9);
+                let job = SelectionJob::new(scheme, p, state, 0, 9);
+                assert_eq!(job.clone().run_with(&ctx, &mut Serial), sliced, "{scheme}");
+                assert_eq!(job.clone().run_with(&ctx, &mut BackToFront), sliced);
+                let mut started = job;
+                let first = started.run(&ctx, 3);
+                if first.is_none() {
+                    assert_eq!(started.run_with(&ctx, &mut BackToFront), sliced);
+                }
+            }
+        }
+        // The check has teeth: a projector that loses a rollout changes
+        // KL's scores (the lost rollout's KL is 0, the others' are not).
+        let p = GoalDistribution::uniform(2).unwrap();
+        let sliced = select_mode_seeded(&ctx, SelectionScheme::Kl, &p, &state, 0, 9);
+        let job = SelectionJob::new(SelectionScheme::Kl, p, state, 0, 9);
+        assert_ne!(
+            job.clone().run_with(&ctx, &mut DropsTheLast).scores,
+            sliced.scores
+        );
+    }
+}

@@ -2,6 +2,7 @@
 //! both studies, through the same engine the studies use.
 
 use crate::engine::Study;
+use crate::engine::projection::take_memo_counts;
 use crate::studies::arm::ArmStudy;
 use crate::studies::arm::config::ArmConfig;
 use crate::studies::point::PointStudy;
@@ -74,6 +75,40 @@ fn time_study<S: Study>(
                 1000.0 * dt / n
             );
         }
+    }
+    // As the study runs them: a trial's conditions one after the other on
+    // one thread, so they share the memo.
+    say!("group                           every condition  ms/trial  rollouts found in the memo");
+    for g in study.groups() {
+        let setups: Vec<S::Trial> = (0..trials)
+            .map(|i| study.draw(g, i))
+            .collect::<Result<_>>()?;
+        let conditions = study.conditions();
+        take_memo_counts();
+        let t0 = Instant::now();
+        pool.install(|| {
+            setups
+                .par_iter()
+                .map(|t| {
+                    conditions
+                        .iter()
+                        .try_for_each(|&c| study.run(t, c, false).map(|_| ()))
+                })
+                .collect::<Result<Vec<()>>>()
+        })?;
+        let dt = t0.elapsed().as_secs_f64();
+        let (lookups, hits) = take_memo_counts();
+        let rate = if lookups > 0 {
+            format!("{:.1} % of {lookups}", 100.0 * hits as f64 / lookups as f64)
+        } else {
+            "-".to_string()
+        };
+        say!(
+            "{:<31} {:>15} {:>9.3}  {rate}",
+            g.title(),
+            conditions.len(),
+            1000.0 * dt / setups.len() as f64
+        );
     }
     say!(
         "projected default {name} ({} trials x {} groups x {} conditions): {:.1} s",

@@ -6,6 +6,7 @@
 
 use crate::engine::config::Precision;
 use crate::engine::outcome::{Outcome, StopRule, unique_argmax};
+use crate::engine::projection::HostProjector;
 use crate::engine::user::SimulatedUser;
 use anyhow::{Context, Result, anyhow};
 use intent_core::{
@@ -145,7 +146,8 @@ impl<R: Real, K: Kinematics<R> + Clone> ControlLink<R, K> for InProcess<R, K> {
             .0
             .as_mut()
             .ok_or_else(|| anyhow!("tick before start"))?;
-        c.tick(user, state).map_err(|e| anyhow!("{e}"))
+        c.tick_with(user, state, &mut HostProjector)
+            .map_err(|e| anyhow!("{e}"))
     }
 
     fn request_switch(&mut self) -> Result<usize> {

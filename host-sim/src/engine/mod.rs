@@ -10,6 +10,7 @@ pub mod config;
 pub mod episode;
 pub mod layout;
 pub mod outcome;
+pub mod projection;
 pub mod user;
 
 use crate::engine::catalog::{Condition, Group};

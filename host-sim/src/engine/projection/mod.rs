@@ -1,0 +1,221 @@
+//! The host's [`Projector`]: a whole selection's rollouts projected at once,
+//! looked up first in a memo that a trial's conditions share.
+//!
+//! The controller runs a selection through this projector when its budget
+//! is unlimited (every study in this process; the sliced, budgeted runs of
+//! the golden traces and the boards never come here). The core's contract
+//! holds for it: every rollout it returns has the bits
+//! [`Rollout::run`] gives, so the studies' results do not depend on
+//! whether a rollout was projected or found.
+//!
+//! ## The memo
+//!
+//! Within one trial the conditions' episodes coincide for a while (they
+//! start from the same state, and ENT, KL, ADA and the stall-aware schemes
+//! project the same vertices), so their selections project the same
+//! rollouts. A rollout is a function of its command, the snapshot `(p, x)`,
+//! the horizon and the context (goals, inference, period, weights); the
+//! memo keys on the exact bits of all of them, so a hit returns exactly
+//! the rollout a projection would. It is kept per thread (a trial's
+//! conditions run one after the other on one thread), emptied when the
+//! context changes (a new trial has new goals) and when it is full. Only
+//! point robots ([`Kinematics::point_robot`]) are memoised: their state's
+//! bits are the pose's.
+
+use intent_core::selection::{
+    BATCH, Horizon, Projector, Rollout, SelectionContext, Serial, Snapshot,
+};
+use intent_core::{Command, Kinematics, MAX_DIMS, MAX_GOALS, PointRobot, Pose, Real};
+use rustc_hash::FxHashMap;
+use std::any::Any;
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// Words of a memo key: `p` (at most [`MAX_GOALS`]), the pose (at most 12:
+/// SE(3)'s position and rotation matrix), the command and the horizon.
+const KEY_WORDS: usize = MAX_GOALS + 12 + MAX_DIMS + 1;
+
+/// Entries a thread's memo holds before it is emptied (a trial of the
+/// default study needs a few thousand).
+const MEMO_CAPACITY: usize = 1 << 16;
+
+/// A rollout's identity within one context: the bits of `p(t_a)`,
+/// `x_r(t_a)`, the command and the horizon.
+type Key = [u64; KEY_WORDS];
+
+/// One thread's rollouts of one context, for one precision and state type.
+struct Memo<R: Real, S: Copy> {
+    context: Vec<u8>,
+    rollouts: FxHashMap<Key, Rollout<R, S>>,
+}
+
+thread_local! {
+    /// The memo of this thread's current context (typed at run time: the
+    /// controller is generic over precision and model).
+    static MEMO: RefCell<Option<Box<dyn Any>>> = const { RefCell::new(None) };
+}
+
+static MEMO_ON: AtomicBool = AtomicBool::new(true);
+static LOOKUPS: AtomicU64 = AtomicU64::new(0);
+static HITS: AtomicU64 = AtomicU64::new(0);
+
+/// Turns the memo on or off for the whole process (results are the same
+/// either way; off measures what it saves).
+pub fn set_memo(on: bool) {
+    MEMO_ON.store(on, Ordering::Relaxed);
+}
+
+/// Rollouts looked up in the memo and found there since the last
+/// [`take_memo_counts`].
+pub fn take_memo_counts() -> (u64, u64) {
+    (
+        LOOKUPS.swap(0, Ordering::Relaxed),
+        HITS.swap(0, Ordering::Relaxed),
+    )
+}
+
+/// The projector of every in-process controller with an unlimited budget.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HostProjector;
+
+impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
+    fn project(
+        &mut self,
+        ctx: &SelectionContext<'_, R, K>,
+        at: &Snapshot<'_, R, K::State>,
+        horizon: Horizon,
+        commands: &[Command<R>],
+        out: &mut [Rollout<R, K::State>],
+    ) {
+        let Some(robot) = ctx.kinematics.point_robot() else {
+            Serial.project(ctx, at, horizon, commands, out);
+            return;
+        };
+        let context = MEMO_ON
+            .load(Ordering::Relaxed)
+            .then(|| context_bytes(ctx))
+            .flatten();
+        let Some(context) = context else {
+            project_point(robot, ctx, at, horizon, commands, out);
+            return;
+        };
+        MEMO.with_borrow_mut(|slot| {
+            let fresh = || -> Box<dyn Any> {
+                Box::new(Memo::<R, K::State> {
+                    context: Vec::new(),
+                    rollouts: FxHashMap::default(),
+                })
+            };
+            let boxed = slot.get_or_insert_with(fresh);
+            if !boxed.is::<Memo<R, K::State>>() {
+                *boxed = fresh();
+            }
+            let Some(memo) = boxed.downcast_mut::<Memo<R, K::State>>() else {
+                project_point(robot, ctx, at, horizon, commands, out);
+                return;
+            };
+            if memo.context != context || memo.rollouts.len() >= MEMO_CAPACITY {
+                memo.rollouts.clear();
+                memo.context = context;
+            }
+            let pose = ctx.kinematics.pose(at.x0);
+            // The rollouts not found, projected together afterwards.
+            let Some(&blank) = out.first() else { return };
+            let mut missing = [(0usize, [0u64; KEY_WORDS]); BATCH];
+            let mut missing_commands = [Command::<R>::zeros(); BATCH];
+            let mut projected = [blank; BATCH];
+            let mut n_missing = 0;
+            for (i, (u, r)) in commands.iter().zip(out.iter_mut()).enumerate() {
+                let key = key(at, &pose, u, horizon);
+                if let Some(found) = memo.rollouts.get(&key) {
+                    *r = *found;
+                } else if let (Some(m), Some(c)) = (
+                    missing.get_mut(n_missing),
+                    missing_commands.get_mut(n_missing),
+                ) {
+                    *m = (i, key);
+                    *c = *u;
+                    n_missing += 1;
+                }
+            }
+            let n = n_missing.min(BATCH);
+            project_point(
+                robot,
+                ctx,
+                at,
+                horizon,
+                &missing_commands[..n],
+                &mut projected[..n],
+            );
+            for (&(i, key), r) in missing.iter().zip(&projected).take(n) {
+                if let Some(slot) = out.get_mut(i) {
+                    *slot = *r;
+                }
+                memo.rollouts.insert(key, *r);
+            }
+            LOOKUPS.fetch_add(commands.len() as u64, Ordering::Relaxed);
+            HITS.fetch_add((commands.len() - n) as u64, Ordering::Relaxed);
+        });
+    }
+}
+
+/// Projects a point robot's rollouts.
+fn project_point<R: Real, K: Kinematics<R>>(
+    _robot: PointRobot,
+    ctx: &SelectionContext<'_, R, K>,
+    at: &Snapshot<'_, R, K::State>,
+    horizon: Horizon,
+    commands: &[Command<R>],
+    out: &mut [Rollout<R, K::State>],
+) {
+    Serial.project(ctx, at, horizon, commands, out);
+}
+
+/// The context's bits: the goals, the inference, the period and the
+/// weights (what a rollout reads besides its snapshot and command).
+fn context_bytes<R: Real, K: Kinematics<R>>(ctx: &SelectionContext<'_, R, K>) -> Option<Vec<u8>> {
+    let whole = (ctx.goals, ctx.inference, ctx.dt, ctx.weights);
+    postcard::to_allocvec(&whole).ok()
+}
+
+fn key<R: Real>(
+    at: &Snapshot<'_, R, impl Copy>,
+    pose: &Pose<R>,
+    u: &Command<R>,
+    horizon: Horizon,
+) -> Key {
+    let mut k = [0u64; KEY_WORDS];
+    let words = at
+        .p0
+        .probabilities()
+        .iter()
+        .copied()
+        .chain(pose_words(pose))
+        .map(Real::to_bits64)
+        .chain(u.iter().map(|x| x.to_bits64()))
+        .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
+    for (slot, w) in k.iter_mut().zip(words) {
+        *slot = w;
+    }
+    // One context has one goal count and one space, so every word has a
+    // fixed position within it: two keys are equal only when the
+    // rollouts' inputs are.
+    k
+}
+
+/// The pose's numbers in a fixed order.
+fn pose_words<R: Real>(pose: &Pose<R>) -> impl Iterator<Item = R> + '_ {
+    let (a, b): (&[R], &[R]) = match pose {
+        Pose::R2(v) => (v.as_slice(), &[]),
+        Pose::R3(v) => (v.as_slice(), &[]),
+        Pose::Se2 { position, heading } => (position.as_slice(), std::slice::from_ref(heading)),
+        Pose::Se3 { position, rotation } => (position.as_slice(), rotation.as_slice()),
+    };
+    // Padded to 12 so that the command's words always start at the same
+    // position.
+    a.iter()
+        .chain(b)
+        .copied()
+        .chain(std::iter::repeat(R::zero()))
+        .take(12)
+}
