@@ -3,20 +3,27 @@
 //! tests the design calls for (every condition runs on every trial).
 
 pub mod effects;
+pub mod runs;
 pub mod stats;
 
+use crate::analysis::runs::{GroupRuns, RunTable, Runs};
 use crate::analysis::stats::{
     Friedman, KruskalWallis, Pairwise, RankSum, SignedRank, Summary, friedman, holm,
     kruskal_wallis, mcnemar_exact, paired_difference, rank_sum, signed_rank, summarise, wilson_95,
 };
 use crate::engine::Record;
 use crate::engine::catalog::{Condition, Group, Metric};
+use crate::engine::outcome::Outcome;
 use serde::Serialize;
 
 /// A metric's value in one run; "never reached" is an infinite time to goal,
 /// so it ranks behind every reached trial.
 pub fn value(metric: Metric, r: &Record) -> f64 {
-    let o = &r.outcome;
+    metric_value(metric, &r.outcome)
+}
+
+/// [`value`] of an outcome.
+pub fn metric_value(metric: Metric, o: &Outcome) -> f64 {
     match metric {
         Metric::Onset => o.onset(),
         Metric::TotalAssistance => o.total_assistance(),
@@ -170,68 +177,53 @@ impl GroupStats {
     }
 }
 
-/// Columns of one group: `columns[c][i]` is condition `c` on the group's
-/// `i`-th trial (trials in index order).
-fn columns<'a>(
-    records: &'a [Record],
-    group: Group,
-    conditions: &[Condition],
-) -> Vec<Vec<&'a Record>> {
-    conditions
-        .iter()
-        .map(|&c| {
-            let mut v: Vec<&Record> = records
-                .iter()
-                .filter(|r| r.group == group && r.condition == c)
-                .collect();
-            v.sort_by_key(|r| r.trial);
-            v
-        })
-        .collect()
-}
-
 /// The statistics of every group that has records. The compared schemes
 /// (omnibus tests, and one Holm family of paired tests against GRD) are
 /// the schemes without the stall-aware filter, GRD first; the stall-aware
 /// ones are tested against GRD in a Holm family of their own, so adding
 /// them changes nothing of the others' statistics; the no-assistance
 /// control has summaries and a success rate only.
-pub fn analyse(records: &[Record], groups: &[Group], conditions: &[Condition]) -> Vec<GroupStats> {
+pub fn analyse(
+    records: &[Record],
+    groups: &[Group],
+    conditions: &[Condition],
+) -> anyhow::Result<Vec<GroupStats>> {
+    Ok(analyse_runs(&RunTable::from_records(
+        records, groups, conditions,
+    )?))
+}
+
+/// [`analyse`] of a table of runs (what a streamed study keeps).
+pub fn analyse_runs(table: &RunTable) -> Vec<GroupStats> {
+    let conditions = &table.conditions;
     let compared: Vec<Condition> = conditions
         .iter()
         .copied()
         .filter(|c| c.is_plain_scheme())
         .collect();
-    groups
+    table
+        .groups
         .iter()
-        .filter_map(|&g| {
-            let cols = columns(records, g, conditions);
-            let n = cols.first().map_or(0, Vec::len);
-            if n == 0 {
-                return None;
-            }
-            Some(analyse_group(g, conditions, &compared, &cols))
-        })
+        .filter(|g| g.runs.first().is_some_and(|r| !r.is_empty()))
+        .map(|g| analyse_group(g, conditions, &compared))
         .collect()
 }
 
-fn analyse_group(
-    group: Group,
-    conditions: &[Condition],
-    compared: &[Condition],
-    cols: &[Vec<&Record>],
-) -> GroupStats {
-    let col = |c: Condition| -> &[&Record] {
+fn analyse_group(g: &GroupRuns, conditions: &[Condition], compared: &[Condition]) -> GroupStats {
+    let group = g.group;
+    static NONE: Runs = Runs::EMPTY;
+    let col = |c: Condition| -> &Runs {
         conditions
             .iter()
             .position(|x| *x == c)
-            .map_or(&[], |i| cols[i].as_slice())
+            .map_or(&NONE, |i| &g.runs[i])
     };
     let base = col(Condition::BASELINE);
     let trials = base.len();
-    let chance_accuracy = base
+    let chance_accuracy = g
+        .n_goals
         .iter()
-        .map(|r| 1.0 / r.info.n_goals.max(1) as f64)
+        .map(|&n| 1.0 / f64::from(n.max(1)))
         .sum::<f64>()
         / trials.max(1) as f64;
 
@@ -239,8 +231,8 @@ fn analyse_group(
         .iter()
         .map(|&c| {
             let rs = col(c);
-            let reached = rs.iter().filter(|r| r.outcome.reached).count();
-            let times: Vec<f64> = rs.iter().filter_map(|r| r.outcome.time_to_goal()).collect();
+            let reached = rs.reached().filter(|&r| r).count();
+            let times: Vec<f64> = rs.outcomes().filter_map(|o| o.time_to_goal()).collect();
             let (lo, hi) = wilson_95(reached as u64, rs.len() as u64);
             (
                 c,
@@ -250,7 +242,7 @@ fn analyse_group(
                     rate: reached as f64 / rs.len().max(1) as f64,
                     wilson_95: [lo, hi],
                     median_time_to_goal_s: (!times.is_empty()).then(|| summarise(&times).median),
-                    stalled: rs.iter().filter(|r| r.outcome.stalled).count(),
+                    stalled: rs.stalled().filter(|&s| s).count(),
                 },
             )
         })
@@ -272,8 +264,8 @@ fn analyse_group(
             .iter()
             .map(|&c| {
                 let (mut only_a, mut only_b) = (0, 0);
-                for (a, b) in col(c).iter().zip(base) {
-                    match (a.outcome.reached, b.outcome.reached) {
+                for (a, b) in col(c).reached().zip(base.reached()) {
+                    match (a, b) {
                         (true, false) => only_a += 1,
                         (false, true) => only_b += 1,
                         _ => {}
@@ -305,8 +297,7 @@ fn analyse_group(
     let metrics = Metric::ALL
         .iter()
         .map(|&m| {
-            let values =
-                |c: Condition| -> Vec<f64> { col(c).iter().map(|r| value(m, r)).collect() };
+            let values = |c: Condition| -> Vec<f64> { col(c).values(m) };
             let summaries = conditions
                 .iter()
                 .map(|&c| {
@@ -364,13 +355,13 @@ fn analyse_group(
 }
 
 /// `a` against `b` on success and ADA's criteria, when both have trials.
-fn head_to_head(a: Condition, b: Condition, ra: &[&Record], rb: &[&Record]) -> Option<HeadToHead> {
+fn head_to_head(a: Condition, b: Condition, ra: &Runs, rb: &Runs) -> Option<HeadToHead> {
     if ra.is_empty() || ra.len() != rb.len() {
         return None;
     }
     let (mut only_a, mut only_b) = (0, 0);
-    for (x, y) in ra.iter().zip(rb) {
-        match (x.outcome.reached, y.outcome.reached) {
+    for (x, y) in ra.reached().zip(rb.reached()) {
+        match (x, y) {
             (true, false) => only_a += 1,
             (false, true) => only_b += 1,
             _ => {}
@@ -384,11 +375,7 @@ fn head_to_head(a: Condition, b: Condition, ra: &[&Record], rb: &[&Record]) -> O
         Metric::Accuracy,
     ]
     .iter()
-    .map(|&m| {
-        let va: Vec<f64> = ra.iter().map(|r| value(m, r)).collect();
-        let vb: Vec<f64> = rb.iter().map(|r| value(m, r)).collect();
-        (m, paired_row(m, a, b, &va, &vb))
-    })
+    .map(|&m| (m, paired_row(m, a, b, &ra.values(m), &rb.values(m))))
     .collect();
     Some(HeadToHead {
         mcnemar: McNemar {

@@ -52,9 +52,11 @@ pub mod study;
 pub mod sweep;
 pub mod trial;
 
-use crate::engine::{Study, run_study};
+use crate::analysis::runs::RunTable;
+use crate::engine::{Study, stream_study};
 use crate::render::output::{BASE_ESTIMATE, OutputDir};
 use crate::render::report::{console_summary, outputs};
+use crate::render::table::RecordsCsv;
 use crate::sweep::study::SweepStudy;
 use anyhow::{Context, Result, bail};
 use std::path::Path;
@@ -166,35 +168,52 @@ pub fn run_and_write<S: SweepStudy>(
 }
 
 /// [`run_and_write`] into an opened directory, with more files (made after
-/// the run) written in the same all-or-nothing step.
+/// the run) written in the same all-or-nothing step. The records go to the
+/// stage's records file as the trials finish, in trial order; what the
+/// statistics and figures need of them is kept as columns ([`RunTable`]),
+/// so a run's memory does not grow with its rendered rows.
 pub fn run_and_write_with<S: SweepStudy>(
     study: &S,
     pool: &rayon::ThreadPool,
-    dir: OutputDir,
+    mut dir: OutputDir,
     out: &Path,
     quiet: bool,
     figures: &FigureArgs,
     extra: impl FnOnce() -> Result<Vec<crate::render::output::Artifact>>,
 ) -> Result<()> {
     let size = figures.size()?;
+    let layout = study.layout();
+    let conditions = study.conditions();
+    let mut csv = RecordsCsv::new(dir.stream(layout.trials_file)?, layout, &[])?;
+    let mut runs = RunTable::new(&study.groups(), &conditions);
+    let mut count = 0usize;
     let t0 = Instant::now();
-    let records = pool.install(|| run_study(study, quiet))?;
+    pool.install(|| {
+        stream_study(study, quiet, |records| {
+            for r in &records {
+                csv.write(&[], r)?;
+            }
+            runs.push(&records)?;
+            count += records.len();
+            Ok(())
+        })
+    })?;
+    csv.finish()?;
     let seconds = t0.elapsed().as_secs_f64();
     let sensitivity = pool.install(|| crate::sweep::sensitivity::sensitivity(study))?;
-    let (mut artifacts, stats) = outputs(study, &records, seconds, &sensitivity, &size)?;
+    let (mut artifacts, stats) = outputs(study, &runs, seconds, &sensitivity, &size)?;
+    drop(runs);
     artifacts.extend(extra()?);
     let written = dir.commit(&artifacts)?;
-    let conditions = study.conditions();
     say_raw!("{}", console_summary(&stats, &conditions));
-    let trials = records.len() / conditions.len().max(1);
+    let trials = count / conditions.len().max(1);
     say!(
         "{trials} trials x {} conditions in {seconds:.2} s ({:.0} runs/s); wrote {} files to {}",
         conditions.len(),
-        records.len() as f64 / seconds.max(1e-9),
+        count as f64 / seconds.max(1e-9),
         written.len(),
         out.display()
     );
-    let layout = study.layout();
     say!(
         "open {} for the verdicts on the paper's claims, {} for every row; figures: {} (also .pdf, .svg)",
         out.join(layout.report_file).display(),

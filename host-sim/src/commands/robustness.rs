@@ -115,7 +115,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         runs.push(RobustnessRun {
             label,
             user,
-            stats: analyse(&records, &groups, &conditions),
+            stats: analyse(&records, &groups, &conditions)?,
             false_settles,
         });
     }

@@ -180,6 +180,70 @@ pub trait Study: Sync {
     }
 }
 
+/// Trials the runner hands to the workers at a time: their records are all
+/// a run holds before they are passed on in trial order, so memory stays
+/// bounded however many trials run, and a chunk is long enough that the
+/// workers idle at its end for a trial's time only.
+pub const CHUNK: u32 = 4096;
+
+/// `work` on every index of `range`, in parallel on the current pool,
+/// `each` on the results in index order. Results that finish early wait
+/// in a reorder buffer of at most `chunk` slots (one chunk's, filled in
+/// any order and emptied in index order) until the ones before them are
+/// done. The first error in index order ends the run.
+pub fn in_order<T: Send>(
+    range: Range<u32>,
+    chunk: u32,
+    progress: &ProgressBar,
+    work: impl Fn(u32) -> Result<T> + Sync,
+    mut each: impl FnMut(T) -> Result<()>,
+) -> Result<()> {
+    let mut start = range.start;
+    while start < range.end {
+        let end = start.saturating_add(chunk.max(1)).min(range.end);
+        let slots: Vec<Result<T>> = (start..end)
+            .into_par_iter()
+            .progress_with(progress.clone())
+            .map(&work)
+            .collect();
+        for r in slots {
+            each(r?)?;
+        }
+        start = end;
+    }
+    Ok(())
+}
+
+/// Runs trials `range` of `group` under every condition, in parallel, and
+/// passes each trial's records (in condition order) to `each` in trial
+/// order, as they finish: [`CHUNK`] trials at a time are all it holds.
+pub fn for_each_trial<S: Study>(
+    study: &S,
+    group: Group,
+    range: Range<u32>,
+    progress: &ProgressBar,
+    each: impl FnMut(Vec<Record>) -> Result<()>,
+) -> Result<()> {
+    let conditions = study.conditions();
+    let work = |i: u32| -> Result<Vec<Record>> {
+        let trial = study.draw(group, i)?;
+        let info = study.info(&trial);
+        conditions
+            .iter()
+            .map(|&c| {
+                Ok(Record {
+                    group,
+                    trial: i,
+                    condition: c,
+                    info: info.clone(),
+                    outcome: study.run(&trial, c, false)?,
+                })
+            })
+            .collect()
+    };
+    in_order(range, CHUNK, progress, work, each)
+}
+
 /// Runs trials `range` of `group` under every condition, in parallel,
 /// records in trial then condition order.
 pub fn run_trials<S: Study>(
@@ -188,31 +252,11 @@ pub fn run_trials<S: Study>(
     range: Range<u32>,
     progress: &ProgressBar,
 ) -> Result<Vec<Record>> {
-    let conditions = study.conditions();
-    let per_trial: Vec<Result<Vec<Record>>> = range
-        .into_par_iter()
-        .progress_with(progress.clone())
-        .map(|i| {
-            let trial = study.draw(group, i)?;
-            let info = study.info(&trial);
-            conditions
-                .iter()
-                .map(|&c| {
-                    Ok(Record {
-                        group,
-                        trial: i,
-                        condition: c,
-                        info: info.clone(),
-                        outcome: study.run(&trial, c, false)?,
-                    })
-                })
-                .collect()
-        })
-        .collect();
     let mut out = Vec::new();
-    for r in per_trial {
-        out.extend(r?);
-    }
+    for_each_trial(study, group, range, progress, |rs| {
+        out.extend(rs);
+        Ok(())
+    })?;
     Ok(out)
 }
 
@@ -232,15 +276,100 @@ pub fn progress_bar(total: u64, quiet: bool) -> Result<ProgressBar> {
     Ok(b)
 }
 
-/// Runs every trial of every group.
-pub fn run_study<S: Study>(study: &S, quiet: bool) -> Result<Vec<Record>> {
+/// Runs every trial of every group, passing each trial's records to
+/// `each` in [`Record::key`] order as they finish.
+pub fn stream_study<S: Study>(
+    study: &S,
+    quiet: bool,
+    mut each: impl FnMut(Vec<Record>) -> Result<()>,
+) -> Result<()> {
     let groups = study.groups();
     let bar = progress_bar(u64::from(study.trials()) * groups.len() as u64, quiet)?;
-    let mut records = Vec::new();
     for g in groups {
         bar.set_message(g.title());
-        records.extend(run_trials(study, g, 0..study.trials(), &bar)?);
+        for_each_trial(study, g, 0..study.trials(), &bar, &mut each)?;
     }
     bar.finish_and_clear();
+    Ok(())
+}
+
+/// Runs every trial of every group and keeps the records (for studies
+/// small enough to hold; [`stream_study`] holds none).
+pub fn run_study<S: Study>(study: &S, quiet: bool) -> Result<Vec<Record>> {
+    let mut records = Vec::new();
+    stream_study(study, quiet, |rs| {
+        records.extend(rs);
+        Ok(())
+    })?;
     Ok(records)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn results_come_out_in_index_order_and_the_buffer_holds_one_chunk() {
+        // Later indices finish first within a chunk (the work sleeps less
+        // the higher the index), yet `each` sees 0, 1, 2, ... And no index
+        // starts before every index of the chunk before it has been passed
+        // on: started - passed never exceeds the chunk.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(4)
+            .build()
+            .unwrap();
+        let (started, passed) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        let most_held = AtomicUsize::new(0);
+        let chunk = 8;
+        let mut seen = Vec::new();
+        pool.install(|| {
+            in_order(
+                0..29,
+                chunk,
+                &ProgressBar::hidden(),
+                |i| {
+                    let held =
+                        started.fetch_add(1, Ordering::SeqCst) + 1 - passed.load(Ordering::SeqCst);
+                    most_held.fetch_max(held, Ordering::SeqCst);
+                    std::thread::sleep(std::time::Duration::from_millis(u64::from(
+                        (chunk - i % chunk) * 2,
+                    )));
+                    Ok(i)
+                },
+                |i| {
+                    passed.fetch_add(1, Ordering::SeqCst);
+                    seen.push(i);
+                    Ok(())
+                },
+            )
+        })
+        .unwrap();
+        assert_eq!(seen, (0..29).collect::<Vec<_>>());
+        let held = most_held.load(Ordering::SeqCst);
+        assert!(held <= chunk as usize, "{held} results held at once");
+    }
+
+    #[test]
+    fn the_first_error_in_index_order_ends_the_run() {
+        let mut seen = Vec::new();
+        let e = in_order(
+            0..20,
+            4,
+            &ProgressBar::hidden(),
+            |i| {
+                if i == 9 || i == 14 {
+                    anyhow::bail!("trial {i}")
+                }
+                Ok(i)
+            },
+            |i| {
+                seen.push(i);
+                Ok(())
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "trial 9");
+        assert_eq!(seen, (0..9).collect::<Vec<_>>());
+    }
 }

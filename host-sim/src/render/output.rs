@@ -223,6 +223,12 @@ fn split(dir: &Path) -> Result<(PathBuf, String)> {
     Ok((parent, name))
 }
 
+/// Whether `name` can be a file of the results: not the manifest, not
+/// hidden (stages and locks are), not in a subdirectory.
+fn usable(name: &str) -> bool {
+    name != MANIFEST && !name.contains('/') && !name.starts_with('.')
+}
+
 /// Random hex digits for a stage's name.
 fn token() -> String {
     format!("{:016x}", rand::random::<u64>())
@@ -241,6 +247,8 @@ pub struct OutputDir {
     stage: PathBuf,
     /// Parents this run created, innermost first (removed if it fails).
     created: Vec<PathBuf>,
+    /// Files written into the stage as the run went ([`OutputDir::stream`]).
+    streamed: Vec<String>,
     done: bool,
     // Last: released after the stage is cleaned up.
     _lock: DirLock,
@@ -308,6 +316,7 @@ impl OutputDir {
             token,
             stage,
             created,
+            streamed: Vec::new(),
             done: false,
             _lock: lock,
         };
@@ -332,17 +341,34 @@ impl OutputDir {
         &self.dir
     }
 
-    /// Writes all artifacts as the directory's new results, by the staged
-    /// swap of the module docs. On any error the previous results stay as
-    /// they were and the stage is removed.
+    /// Creates file `name` of the new results in the stage, for results
+    /// too large to hold (a study's records), written as the run goes: it
+    /// is swapped in with the others by [`OutputDir::commit`], which
+    /// flushes it, and goes with the stage if the run fails or dies.
+    pub fn stream(&mut self, name: &str) -> Result<fs::File> {
+        if !usable(name) || self.streamed.iter().any(|n| n == name) {
+            bail!("internal: artifact name {name:?} cannot be written");
+        }
+        let path = self.stage.join(name);
+        let f =
+            fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        self.streamed.push(name.to_string());
+        Ok(f)
+    }
+
+    /// Writes all artifacts as the directory's new results, with the files
+    /// streamed into the stage, by the staged swap of the module docs. On
+    /// any error the previous results stay as they were and the stage is
+    /// removed.
     pub fn commit(mut self, artifacts: &[Artifact]) -> Result<Vec<PathBuf>> {
-        let files: BTreeSet<String> = artifacts.iter().map(|a| a.name.clone()).collect();
+        let mut files: BTreeSet<String> = artifacts.iter().map(|a| a.name.clone()).collect();
         if let Some(bad) = files
             .iter()
-            .find(|n| *n == MANIFEST || n.contains('/') || n.starts_with('.'))
+            .find(|n| !usable(n) || self.streamed.contains(n))
         {
             bail!("internal: artifact name {bad:?} cannot be written");
         }
+        files.extend(self.streamed.iter().cloned());
         let exists = self.dir.is_dir();
         let old = if exists {
             Manifest::read(&self.dir)
@@ -366,6 +392,12 @@ impl OutputDir {
             for a in artifacts {
                 write_synced(&stage.join(&a.name), &a.bytes)?;
             }
+            for name in &self.streamed {
+                let path = stage.join(name);
+                fs::File::open(&path)
+                    .and_then(|f| f.sync_all())
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
             sync_dir(&stage)?;
             if exists {
                 move_entries(&dir, &stage, keep)?;
@@ -387,7 +419,12 @@ impl OutputDir {
             result = sync_dir(&self.parent);
         }
         match result {
-            Ok(()) => Ok(artifacts.iter().map(|a| self.shown.join(&a.name)).collect()),
+            Ok(()) => Ok(artifacts
+                .iter()
+                .map(|a| a.name.as_str())
+                .chain(self.streamed.iter().map(String::as_str))
+                .map(|n| self.shown.join(n))
+                .collect()),
             Err(e) => {
                 // Before the exchange: put the kept entries back (Drop
                 // removes the stage).
@@ -423,172 +460,7 @@ pub fn write_all(
     OutputDir::open(dir, command, bytes)?.commit(artifacts)
 }
 
-pub use crate::render::table::{records_csv, records_csv_with};
+pub use crate::render::table::records_csv_with;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn tmp(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("host-sim-out-{}-{name}", std::process::id()));
-        let _ = fs::remove_dir_all(&d);
-        d
-    }
-
-    fn art(name: &str, bytes: &str) -> Artifact {
-        Artifact {
-            name: name.into(),
-            bytes: bytes.as_bytes().to_vec(),
-        }
-    }
-
-    fn entries(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = fs::read_dir(dir)
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-
-    #[test]
-    fn failed_write_leaves_the_previous_results_and_no_stage() {
-        let root = tmp("fail");
-        let dir = root.join("out");
-        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
-        let e = write_all(
-            &dir,
-            "study",
-            &[art("a.txt", "new"), art("no/such/b.txt", "b")],
-        );
-        assert!(e.is_err());
-        assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "old");
-        // No stage, no lock file: only the directory.
-        assert_eq!(entries(&root), vec!["out"]);
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn a_new_run_replaces_its_earlier_run_and_keeps_foreign_entries() {
-        let root = tmp("swap");
-        let dir = root.join("out");
-        write_all(
-            &dir,
-            "study",
-            &[art("a.txt", "1"), art("old-only.txt", "1")],
-        )
-        .unwrap();
-        fs::create_dir_all(dir.join("arm")).unwrap();
-        fs::write(dir.join("arm/x.csv"), "kept").unwrap();
-        fs::write(dir.join("mine.txt"), "user's").unwrap();
-        write_all(&dir, "study", &[art("a.txt", "2")]).unwrap();
-        assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "2");
-        assert_eq!(fs::read_to_string(dir.join("arm/x.csv")).unwrap(), "kept");
-        assert_eq!(fs::read_to_string(dir.join("mine.txt")).unwrap(), "user's");
-        // The earlier run wrote it and this one replaces that run: gone.
-        assert!(!dir.join("old-only.txt").exists());
-        assert_eq!(entries(&dir), vec![MANIFEST, "a.txt", "arm", "mine.txt"]);
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn runs_that_share_no_file_share_the_directory() {
-        let root = tmp("share");
-        let dir = root.join("out");
-        write_all(&dir, "study", &[art("trials.csv", "s")]).unwrap();
-        write_all(&dir, "arm", &[art("arm_trials.csv", "a")]).unwrap();
-        write_all(&dir, "study", &[art("trials.csv", "s2")]).unwrap();
-        assert_eq!(fs::read_to_string(dir.join("arm_trials.csv")).unwrap(), "a");
-        assert_eq!(fs::read_to_string(dir.join("trials.csv")).unwrap(), "s2");
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn a_stage_left_by_a_dead_run_gives_back_what_it_took() {
-        // A run killed after moving the foreign "arm" into its stage and
-        // before the exchange: the next run restores "arm" and drops the
-        // stage's half of the new results.
-        let root = tmp("recover");
-        let dir = root.join("out");
-        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
-        // No process has pid 2^22 + 1 (beyond Linux's pid_max default).
-        let token = "0123456789abcdef";
-        let stage = root.join(format!(".out.host-sim-stage.4194305.{token}"));
-        fs::create_dir_all(stage.join("arm")).unwrap();
-        let m = Manifest::next(None, "study", ["a.txt".to_string()].into(), token);
-        fs::write(stage.join(MANIFEST), m.bytes()).unwrap();
-        fs::write(stage.join("a.txt"), "half").unwrap();
-        fs::write(stage.join("arm/x.csv"), "kept").unwrap();
-        // Look-alikes that are not stages: a user's own directories.
-        let lookalikes = [
-            ".out.host-sim-stage.4194305.0123456789abcdeg",
-            ".out.host-sim-stage.4194305.0123456789abcdef0",
-            ".out.new-4194305",
-        ];
-        for l in lookalikes {
-            fs::create_dir_all(root.join(l)).unwrap();
-            fs::write(root.join(l).join("mine"), "x").unwrap();
-        }
-        write_all(&dir, "study", &[art("a.txt", "new")]).unwrap();
-        assert_eq!(fs::read_to_string(dir.join("a.txt")).unwrap(), "new");
-        assert_eq!(fs::read_to_string(dir.join("arm/x.csv")).unwrap(), "kept");
-        assert!(!stage.exists());
-        for l in lookalikes {
-            assert!(root.join(l).join("mine").exists(), "{l} was touched");
-            assert!(!dir.join(l).exists(), "{l} moved into the results");
-        }
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn a_live_owners_stage_is_left_alone() {
-        let root = tmp("live");
-        let dir = root.join("out");
-        write_all(&dir, "study", &[art("a.txt", "old")]).unwrap();
-        // Our own pid: alive.
-        let stage = root.join(format!(
-            ".out.host-sim-stage.{}.0123456789abcdef",
-            std::process::id()
-        ));
-        fs::create_dir_all(&stage).unwrap();
-        write_all(&dir, "study", &[art("a.txt", "new")]).unwrap();
-        assert!(stage.exists());
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn a_symbolic_link_is_written_through_and_kept() {
-        let root = tmp("link");
-        let target = root.join("real");
-        write_all(&target, "study", &[art("a.txt", "old")]).unwrap();
-        #[cfg(unix)]
-        {
-            let link = root.join("link");
-            std::os::unix::fs::symlink(&target, &link).unwrap();
-            write_all(&link, "study", &[art("a.txt", "new")]).unwrap();
-            assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
-            assert_eq!(fs::read_to_string(target.join("a.txt")).unwrap(), "new");
-        }
-        let _ = fs::remove_dir_all(root);
-    }
-
-    #[test]
-    fn unusable_names_fail_before_anything_is_made() {
-        let root = tmp("names");
-        for bad in [root.join(".."), PathBuf::from("/"), PathBuf::from(".")] {
-            let e = OutputDir::open(&bad, "study", 0).unwrap_err().to_string();
-            assert!(e.contains("no usable name"), "{e}");
-        }
-        let long = root.join("a/b").join("x".repeat(220));
-        let e = OutputDir::open(&long, "study", 0).unwrap_err().to_string();
-        assert!(e.contains("too long"), "{e}");
-        // The parents it would have made are not left behind.
-        assert!(!root.join("a").exists());
-        let e = OutputDir::open(&root.join("big"), "study", u64::MAX)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("not enough free space"), "{e}");
-        let _ = fs::remove_dir_all(root);
-    }
-}
+mod tests;

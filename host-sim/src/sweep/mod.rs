@@ -20,7 +20,8 @@ pub mod shard;
 pub mod study;
 
 use crate::analysis::effects::{differences, median_of};
-use crate::analysis::{GroupStats, analyse, value};
+use crate::analysis::runs::RunTable;
+use crate::analysis::{GroupStats, analyse_runs, value};
 use crate::engine::catalog::{Condition, Group};
 use crate::engine::layout::Layout;
 use crate::engine::{Record, Study};
@@ -77,7 +78,7 @@ pub fn outputs<S: SweepStudy>(
     let Some(layout) = layout else {
         bail!("the grid has no cells");
     };
-    let cell_stats = analyse_cells(&groups, &by_cell, &conditions);
+    let cell_stats = analyse_cells(&groups, &by_cell, &conditions)?;
 
     let mut artifacts = vec![
         Artifact {
@@ -115,15 +116,15 @@ fn analyse_cells(
     groups: &[Group],
     by_cell: &[Vec<&Record>],
     conditions: &[Vec<Condition>],
-) -> Vec<CellStats> {
+) -> Result<Vec<CellStats>> {
     let mut cell_stats = Vec::new();
     for (cell, rs) in by_cell.iter().enumerate() {
-        let owned: Vec<Record> = rs.iter().map(|r| (*r).clone()).collect();
-        for stats in analyse(&owned, groups, &conditions[cell]) {
+        let table = RunTable::from_records(rs.iter().copied(), groups, &conditions[cell])?;
+        for stats in analyse_runs(&table) {
             cell_stats.push(CellStats { cell, stats });
         }
     }
-    cell_stats
+    Ok(cell_stats)
 }
 
 /// Each cell's records, in unit order.

@@ -93,7 +93,7 @@ pub fn sensitivity<S: SweepStudy>(study: &S) -> Result<Vec<Sensitivity>> {
     let conditions: Vec<Vec<Condition>> =
         studies::<S>(&grid)?.iter().map(Study::conditions).collect();
     let by_cell = records_by_cell(&grid, &records);
-    let cell_stats = analyse_cells(&grid.groups(), &by_cell, &conditions);
+    let cell_stats = analyse_cells(&grid.groups(), &by_cell, &conditions)?;
     Ok(conditions
         .into_iter()
         .enumerate()
@@ -172,7 +172,7 @@ mod tests {
         for (v, t) in got.iter().zip([1.1, 1.2, 1.4]) {
             let study = PointStudy::new(point_variant(&c, t));
             let records = run_study(&study, true).unwrap();
-            let stats = analyse(&records, &study.groups(), &study.conditions());
+            let stats = analyse(&records, &study.groups(), &study.conditions()).unwrap();
             assert_eq!(v.trials, 5);
             assert_eq!(v.conditions, study.conditions());
             assert_eq!(format!("{:?}", v.stats), format!("{stats:?}"));

@@ -326,7 +326,7 @@ pub fn figures(figs: &[Figure], size: &FigureSize) -> Result<Vec<(String, Vec<u8
 pub fn study_figures(
     layout: &Layout,
     conditions: &[Condition],
-    records: &[&Record],
+    runs: &RunTable,
     stats: &[GroupStats],
     size: &FigureSize,
 ) -> Result<Vec<(String, Vec<u8>)>> {
@@ -349,12 +349,9 @@ pub fn study_figures(
         .filter(|c| c.assisted())
         .collect();
     let values = |g: &GroupStats, c: Condition, m: Metric| -> Vec<f64> {
-        records
-            .iter()
-            .filter(|r| r.group == g.group && r.condition == c)
-            .map(|r| value(m, r))
-            .filter(|v| v.is_finite())
-            .collect()
+        let mut v = runs.runs(g.group, c).values(m);
+        v.retain(|x| x.is_finite());
+        v
     };
     let boxes = |m: Metric, conds: &[Condition]| -> Vec<BoxGroup> {
         stats
@@ -372,36 +369,40 @@ pub fn study_figures(
             })
             .collect()
     };
-    let mut figs: Vec<Figure> = Metric::PAPER
-        .iter()
-        .zip(layout.paper_figures)
-        .map(|(&m, stem)| Figure {
-            stem: stem.to_string(),
-            caption: m.title().to_string(),
+    // Each box figure holds every value it draws: drawn one at a time, so
+    // that no more than one figure's values are held at once.
+    let mut out = Vec::new();
+    for (&m, stem) in Metric::PAPER.iter().zip(layout.paper_figures) {
+        out.extend(figures(
+            &[Figure {
+                stem: stem.to_string(),
+                caption: m.title().to_string(),
+                x_label: x_label.clone(),
+                y_label: "fraction of the trial's control periods".into(),
+                y_min: None,
+                y_max: 1.0,
+                kind: Kind::Boxes,
+                groups: boxes(m, &assisted),
+                note: box_note(paired),
+            }],
+            size,
+        )?);
+    }
+    out.extend(figures(
+        &[Figure {
+            stem: layout.time_figure.to_string(),
+            caption: Metric::TimeToGoal.title().to_string(),
             x_label: x_label.clone(),
-            y_label: "fraction of the trial's control periods".into(),
+            y_label: "time to goal (s)".into(),
             y_min: None,
-            y_max: 1.0,
+            y_max: runs.duration().unwrap_or(1.0),
             kind: Kind::Boxes,
-            groups: boxes(m, &assisted),
+            groups: boxes(Metric::TimeToGoal, conditions),
             note: box_note(paired),
-        })
-        .collect();
-    let duration = records
-        .first()
-        .map_or(1.0, |r| f64::from(r.outcome.max_steps) * r.outcome.dt);
-    figs.push(Figure {
-        stem: layout.time_figure.to_string(),
-        caption: Metric::TimeToGoal.title().to_string(),
-        x_label: x_label.clone(),
-        y_label: "time to goal (s)".into(),
-        y_min: None,
-        y_max: duration,
-        kind: Kind::Boxes,
-        groups: boxes(Metric::TimeToGoal, conditions),
-        note: box_note(paired),
-    });
-    figs.push(Figure {
+        }],
+        size,
+    )?);
+    let success = Figure {
         stem: layout.success_figure.to_string(),
         caption: "Success rate (95 % Wilson interval)".into(),
         x_label,
@@ -425,9 +426,13 @@ pub fn study_figures(
             })
             .collect(),
         note: vec![
-            "Bar: fraction of trials that reached the goal, whiskers: its 95 % Wilson interval.".to_string(),
-            format!("Stars: {STARS_NOTE}, exact McNemar test against GRD on the same trials, Holm-adjusted."),
+            "Bar: fraction of trials that reached the goal, whiskers: its 95 % Wilson interval."
+                .to_string(),
+            format!(
+                "Stars: {STARS_NOTE}, exact McNemar test against GRD on the same trials, Holm-adjusted."
+            ),
         ],
-    });
-    figures(&figs, size)
+    };
+    out.extend(figures(&[success], size)?);
+    Ok(out)
 }

@@ -6,8 +6,8 @@
 //! the binary, never the machine's. Colours, markers and dash patterns come
 //! from [`Condition::info`] (Okabe and Ito's colour-blind-safe palette).
 
-use crate::analysis::{GroupStats, value};
-use crate::engine::Record;
+use crate::analysis::GroupStats;
+use crate::analysis::runs::RunTable;
 use crate::engine::catalog::{Condition, Marker, Metric};
 use crate::engine::layout::Layout;
 use crate::engine::outcome::Outcome;

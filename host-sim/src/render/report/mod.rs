@@ -4,9 +4,10 @@
 //! [`Layout`](crate::engine::layout::Layout) holds what differs (file
 //! names, columns, the claims).
 
-use crate::analysis::{GroupStats, analyse, group_json};
+use crate::analysis::runs::RunTable;
+use crate::analysis::{GroupStats, analyse_runs, group_json};
+use crate::engine::Study;
 use crate::engine::catalog::{Condition, Metric};
-use crate::engine::{Record, Study};
 use crate::render::figure;
 use crate::render::output::Artifact;
 use anyhow::Result;
@@ -35,26 +36,20 @@ pub struct Sensitivity {
     pub stats: Vec<GroupStats>,
 }
 
-/// Every output of a study run: records, summary, report (with the
+/// Every output of a study run but its records (which the run streams to
+/// the records file as the trials finish): summary, report (with the
 /// sensitivity table), figures; and the statistics they were made from.
 pub fn outputs<S: Study>(
     study: &S,
-    records: &[Record],
+    runs: &RunTable,
     seconds: f64,
     sensitivity: &[Sensitivity],
     size: &figure::FigureSize,
 ) -> Result<(Vec<Artifact>, Vec<GroupStats>)> {
     let layout = study.layout();
     let conditions = study.conditions();
-    let groups = study.groups();
-    let mut sorted: Vec<&Record> = records.iter().collect();
-    sorted.sort_by_key(|r| r.key(&groups, &conditions));
-    let stats = analyse(records, &groups, &conditions);
+    let stats = analyse_runs(runs);
     let mut artifacts = vec![
-        Artifact {
-            name: layout.trials_file.into(),
-            bytes: crate::render::output::records_csv(layout, &sorted)?,
-        },
         Artifact {
             name: layout.summary_file.into(),
             bytes: serde_json::to_vec_pretty(&summary_json(study, &stats))?,
@@ -64,7 +59,7 @@ pub fn outputs<S: Study>(
             bytes: report_md(study, &stats, seconds, sensitivity).into_bytes(),
         },
     ];
-    for (name, bytes) in figure::study_figures(layout, &conditions, &sorted, &stats, size)? {
+    for (name, bytes) in figure::study_figures(layout, &conditions, runs, &stats, size)? {
         artifacts.push(Artifact { name, bytes });
     }
     Ok((artifacts, stats))
@@ -141,10 +136,11 @@ pub fn console_summary(stats: &[GroupStats], conditions: &[Condition]) -> String
 mod tests {
     use super::verdict::fmt_p;
     use super::*;
-    use crate::engine::TrialInfo;
+    use crate::analysis::analyse;
     use crate::engine::catalog::Group;
     use crate::engine::layout::{ALPHA, Claim};
     use crate::engine::outcome::Outcome;
+    use crate::engine::{Record, TrialInfo};
     use intent_core::SelectionScheme;
     use intent_core::Space;
 
@@ -193,7 +189,7 @@ mod tests {
             records.push(record(i, grd_s, 50 + 2 * i, 60 - i));
             records.push(record(i, ada_s, 20 + i, 80));
         }
-        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds);
+        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds).unwrap();
         let h = stats[0].stall_aware_pair.as_ref().unwrap();
         assert_eq!((h.mcnemar.a, h.mcnemar.b), (ada_s, grd_s));
         assert_eq!((h.mcnemar.only_a, h.mcnemar.only_b), (0, 0));
@@ -225,7 +221,7 @@ mod tests {
             .filter(|r| r.condition != grd_s)
             .collect();
         assert!(
-            analyse(&r, &[Group::Space(Space::R2)], &only)[0]
+            analyse(&r, &[Group::Space(Space::R2)], &only).unwrap()[0]
                 .stall_aware_pair
                 .is_none()
         );
@@ -245,7 +241,7 @@ mod tests {
             records.push(record(i, Condition::BASELINE, 50 + 2 * i, 80));
             records.push(record(i, ent, 20 + i, 60 - i));
         }
-        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds);
+        let stats = analyse(&records, &[Group::Space(Space::R2)], &conds).unwrap();
         let g = &stats[0];
         let onset = g.metric(Metric::Onset).unwrap().paired_of(ent).unwrap();
         assert_eq!((onset.wins, onset.losses, onset.ties), (30, 0, 0));
