@@ -93,6 +93,38 @@ fn trials_csv_is_byte_identical_for_any_thread_count() {
 }
 
 #[test]
+fn records_stream_in_trial_order_across_the_runners_chunks() {
+    // 4100 trials: the runner's first chunk of 4096 and a second of 4. Rows
+    // are written as each chunk completes, so one thread and two (which
+    // finish the trials of a chunk in another order) must give the same
+    // bytes, and the rows must run through every trial in order, each
+    // trial's 7 conditions together.
+    let (a, b) = (tmp("chunks1"), tmp("chunks2"));
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let o = bin()
+            .args(["--quiet", "study", "--spaces", "r2", "--trials", "4100"])
+            .args(["--seed", "7", "--threads", threads, "--out"])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let csv = std::fs::read(a.join("trials.csv")).unwrap();
+    assert_eq!(csv, std::fs::read(b.join("trials.csv")).unwrap());
+    let text = String::from_utf8(csv).unwrap();
+    let trials: Vec<u32> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let expected: Vec<u32> = (0..4100).flat_map(|t| [t; 7]).collect();
+    assert_eq!(trials, expected);
+    for d in [a, b] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
 fn arm_study_is_byte_identical_for_any_thread_count_and_writes_its_files() {
     let (out, csv) = same_files_for_one_and_two_threads("arm", "arm_trials.csv");
     let mut lines = csv.lines();
