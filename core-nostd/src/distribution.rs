@@ -308,6 +308,23 @@ impl<R: Real> GoalDistribution<R> {
         }
     }
 
+    /// The distribution holding the first `len` of `p` bit for bit (the
+    /// rest zero, as every constructor leaves them), for the lane-wise
+    /// projection, whose lanes compute them as the constructors do. A `len`
+    /// outside `1..=MAX_GOALS` is clamped into it.
+    #[cfg(feature = "lanes")]
+    pub(crate) fn from_lanes(p: [R; MAX_GOALS], len: usize) -> Self {
+        let len = len.clamp(1, MAX_GOALS);
+        let mut out = [R::zero(); MAX_GOALS];
+        for (dst, &x) in out.iter_mut().zip(p.iter()).take(len) {
+            *dst = x;
+        }
+        Self {
+            p: out,
+            len: len as u8,
+        }
+    }
+
     fn apply_floor(&mut self, floor: R) {
         let n = self.len();
         // Raise the small entries to `floor` and scale the rest so the total

@@ -1,10 +1,11 @@
 //! Lane-wise ports of the `libm` functions the projection calls, bit for bit.
 //!
 //! Enabled by the `lanes` feature (which brings in the `wide` crate, built
-//! without `std`). Nothing else in the core uses this module yet: it is the
-//! kernel layer for a lane-wise forward projection on the host, in which
-//! several rollouts of the selection's projection run side by side in the
-//! lanes of one SIMD register.
+//! without `std`). It is the kernel layer for a lane-wise forward
+//! projection on the host, in which several rollouts of the selection's
+//! projection run side by side in the lanes of one SIMD register, and that
+//! projection for the point robots ([`project`], in `projection`), bit for
+//! bit the scalar rollouts'.
 //!
 //! # Why lanes
 //!
@@ -123,11 +124,14 @@ mod basic;
 mod exp;
 mod inv_trig;
 mod log;
+pub(crate) mod projection;
 mod single;
 mod support;
 mod trig;
 mod vector;
 
+#[cfg(test)]
+mod projection_tests;
 #[cfg(test)]
 mod tests;
 
@@ -135,6 +139,7 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
+pub use projection::{Projected, project, project_scalar};
 pub use single::{
     acosf, acosf_clamped, atan2f, atanf, cosf, expf, fabsf, floorf, fmaxf, fminf, log2f, logf,
     sinf, sqrtf,

@@ -168,4 +168,20 @@ impl<R: Real, S: Copy> Rollout<R, S> {
         self.x = ctx.kinematics.step_held(&self.x, &self.u);
         true
     }
+
+    /// Ends a [`start`](Self::start)ed rollout at a result computed
+    /// elsewhere (the lane-wise projection, which runs several rollouts at
+    /// once with the same arithmetic as [`advance`](Self::advance)).
+    #[cfg(feature = "lanes")]
+    pub(crate) fn set_result(
+        &mut self,
+        p: GoalDistribution<R>,
+        p_short: GoalDistribution<R>,
+        x: S,
+    ) {
+        self.p = p;
+        self.p_short = p_short;
+        self.x = x;
+        self.step = 0;
+    }
 }
