@@ -47,13 +47,14 @@ pub(crate) fn project_point<V: Vector>(
     let Some(scene) = Scene::new(ctx, p0, x0) else {
         return false;
     };
-    let mut emit = |i: usize, end: End| {
+    // `None`: the lanes did not run this rollout; the scalar code does.
+    let mut emit = |i: usize, end: Option<&Projected>| {
         if let (Some(o), Some(u)) = (out.get_mut(i), commands.get(i)) {
             let mut r = Rollout::new(*p0, *x0);
             r.start(ctx, u, p0, x0);
             match end {
-                End::Lanes(p, p_short, x) => r.set_result(p, p_short, x),
-                End::Scalar => {
+                Some(e) => r.set_result(e.p, e.p_short, e.state),
+                None => {
                     let mut budget = u32::MAX;
                     r.advance(ctx, horizon, &mut budget);
                 }
@@ -145,14 +146,6 @@ pub fn project_scalar(
         r.advance(ctx, horizon, &mut budget);
         *o = Projected::of(&r);
     }
-}
-
-/// How a rollout's result was computed.
-enum End {
-    /// By the lanes: `p`, `p_short` and the state.
-    Lanes(GoalDistribution<f64>, GoalDistribution<f64>, Pose<f64>),
-    /// Not by the lanes: the scalar rollout is to be run.
-    Scalar,
 }
 
 /// What every lane shares: the goals, the start, the parameters.
@@ -279,7 +272,7 @@ impl Scene {
         ctx: &SelectionContext<'_, f64, PointRobot>,
         horizon: Horizon,
         commands: &[Command<f64>],
-        emit: &mut impl FnMut(usize, End),
+        emit: &mut impl FnMut(usize, Option<&Projected>),
     ) {
         let lanes = V::LANES.max(1);
         for (c, chunk) in commands.chunks(lanes).enumerate() {
@@ -290,7 +283,7 @@ impl Scene {
             let runs = |u: &Command<f64>| self.space != Space::Se3 || !turns(u, ctx.dt);
             let Some(pad) = chunk.iter().find(|u| runs(u)) else {
                 for i in 0..chunk.len() {
-                    emit(base + i, End::Scalar);
+                    emit(base + i, None);
                 }
                 continue;
             };
@@ -302,7 +295,7 @@ impl Scene {
             let (p, p_short, pos, heading) = self.advance::<V, D>(ctx, horizon, &held);
             for (l, u) in chunk.iter().enumerate() {
                 if !runs(u) {
-                    emit(base + l, End::Scalar);
+                    emit(base + l, None);
                     continue;
                 }
                 let p_l = GoalDistribution::from_lanes(lane_array(&p, l), self.n);
@@ -320,7 +313,12 @@ impl Scene {
                         rotation: self.x_rotation,
                     },
                 };
-                emit(base + l, End::Lanes(p_l, p_short_l, state));
+                let end = Projected {
+                    p: p_l,
+                    p_short: p_short_l,
+                    state,
+                };
+                emit(base + l, Some(&end));
             }
         }
     }
@@ -653,7 +651,7 @@ fn turns(u: &Command<f64>, dt: f64) -> bool {
 /// `f64`) is, for `f64`, the remainder it has already taken, which then
 /// was outside the range too: so that resort always ends at `pi`.
 #[inline(always)]
-fn wrap_angle<V: Vector>(a: V) -> V {
+pub(super) fn wrap_angle<V: Vector>(a: V) -> V {
     let p = V::splat(pi::<f64>());
     let two_pi = p + p;
     let finite = fabs(a).simd_lt(V::splat(f64::INFINITY));

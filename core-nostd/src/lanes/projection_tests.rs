@@ -1,7 +1,7 @@
 //! The lane-wise projection against the scalar rollouts, bit for bit, on
 //! random scenes.
 
-use super::projection::project_point;
+use super::projection::{project_point, wrap_angle};
 use super::{Lanes, Vector, f64x4};
 use crate::pose::dimension_weights;
 use crate::rotation::exp_so3;
@@ -207,7 +207,7 @@ fn random_rotation(g: &mut Gen) -> nalgebra::Matrix3<f64> {
         g.uniform(-1.0, 1.0),
         g.uniform(-1.0, 1.0),
     );
-    exp_so3(&(w * g.uniform(0.0, 3.14)))
+    exp_so3(&(w * g.uniform(0.0, 3.1)))
 }
 
 /// A pose of `space` near the origin; headings sometimes near `+-pi`, where
@@ -227,7 +227,7 @@ fn random_pose(g: &mut Gen, space: Space) -> Pose<f64> {
                 let end = if g.chance(0.5) { pi } else { -pi + 1e-9 };
                 end - g.uniform(0.0, 0.05)
             } else {
-                g.uniform(-3.14, 3.14)
+                g.uniform(-3.1, 3.1)
             };
             Pose::Se2 {
                 position: Vector2::new(c[0], c[1]),
@@ -514,5 +514,52 @@ fn comparison_catches_one_ulp() {
         let mut bad = got.clone();
         bad[0].set_result(p1, ps, x);
         assert!(compare("perturbed", &want, &bad).is_err());
+    }
+}
+
+/// The SE(2) wrap, lane by lane, on the inputs where its branches meet:
+/// around every odd multiple of `pi` up to a few hundred, at magnitudes
+/// where the remainder loses its digits, and the special values.
+#[test]
+fn wrap_angle_matches_scalar() {
+    let pi = core::f64::consts::PI;
+    let mut xs = std::vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        1e15,
+        -1e15,
+        1e16,
+        -1e16,
+        1e300,
+        -1e300,
+        f64::MAX,
+        f64::MIN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+    for k in -301..=301 {
+        let x = f64::from(k) * pi;
+        for d in -4i64..=4 {
+            xs.push(f64::from_bits((x.to_bits() as i64 + d) as u64));
+        }
+    }
+    let g = &mut Gen(5);
+    for _ in 0..4000 {
+        xs.push(g.uniform(-40.0, 40.0));
+    }
+    while xs.len() % 8 != 0 {
+        xs.push(pi);
+    }
+    for c in xs.chunks_exact(8) {
+        let want: Vec<f64> = c.iter().map(|&x| crate::real::wrap_angle(x)).collect();
+        let a4 = [c[0], c[1], c[2], c[3]];
+        let got4 = wrap_angle(Lanes(a4)).0;
+        let gotw = wrap_angle(f64x4::new(a4)).to_array();
+        let got8 = wrap_angle(Lanes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]])).0;
+        assert!(same_all(&got4, &want[..4]), "{c:?}: {got4:?} {want:?}");
+        assert!(same_all(&gotw, &want[..4]), "{c:?}: {gotw:?} {want:?}");
+        assert!(same_all(&got8, &want), "{c:?}: {got8:?} {want:?}");
     }
 }
