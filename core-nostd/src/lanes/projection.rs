@@ -33,6 +33,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// when this context is not supported (the caller then projects them one
 /// by one): the kinematics, the goals and `x0` in different spaces, or a
 /// goal count other than `p0`'s.
+#[inline(always)]
 pub(crate) fn project_point<V: Vector>(
     ctx: &SelectionContext<'_, f64, PointRobot>,
     p0: &GoalDistribution<f64>,
@@ -102,6 +103,12 @@ const CHUNK: usize = 16;
 /// with `out` untouched, when the lengths differ or the scene is not one
 /// the lanes run (the kinematics, the goals and `x0` in different spaces,
 /// or a goal count other than `p0`'s).
+///
+/// It is inlined into its caller, so that a caller compiled with wider
+/// vector instructions (`#[target_feature(enable = "avx2")]` with
+/// [`Lanes<4>`](super::Lanes), `"avx512f"` with `Lanes<8>`) runs the whole
+/// projection with them, as the [module](super) docs describe.
+#[inline(always)]
 pub fn project<V: Vector>(
     ctx: &SelectionContext<'_, f64, PointRobot>,
     p0: &GoalDistribution<f64>,
@@ -267,6 +274,7 @@ impl Scene {
 
     /// Every rollout, `V::LANES` at a time, each handed to `emit` with its
     /// index; `D` is the space's dimension count.
+    #[inline(always)]
     fn run<V: Vector, const D: usize>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -324,6 +332,7 @@ impl Scene {
     }
 
     /// The lanes' commands as `Rollout::start` prepares them.
+    #[inline(always)]
     fn held<'c, V: Vector>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -357,6 +366,7 @@ impl Scene {
     /// The horizon's periods: the final and the short distributions, the
     /// final translation and SE(2) heading.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     fn advance<V: Vector, const D: usize>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
