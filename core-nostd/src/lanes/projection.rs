@@ -34,6 +34,8 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// by one): the kinematics, the goals and `x0` in different spaces, or a
 /// goal count other than `p0`'s.
 #[inline(always)]
+// The selection's projection is to call it; until then only the tests do.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn project_point<V: Vector>(
     ctx: &SelectionContext<'_, f64, PointRobot>,
     p0: &GoalDistribution<f64>,
@@ -45,11 +47,7 @@ pub(crate) fn project_point<V: Vector>(
     if commands.len() != out.len() {
         return false;
     }
-    let Some(scene) = Scene::new(ctx, p0, x0) else {
-        return false;
-    };
-    // `None`: the lanes did not run this rollout; the scalar code does.
-    let mut emit = |i: usize, end: Option<&Projected>| {
+    project_with::<V>(ctx, p0, x0, horizon, commands, |i, end| {
         if let (Some(o), Some(u)) = (out.get_mut(i), commands.get(i)) {
             let mut r = Rollout::new(*p0, *x0);
             r.start(ctx, u, p0, x0);
@@ -62,6 +60,23 @@ pub(crate) fn project_point<V: Vector>(
             }
             *o = r;
         }
+    })
+}
+
+/// Runs the lanes and hands each rollout's end to `emit` with its index
+/// (`None`: the lanes did not run it, the scalar rollout is to be run).
+/// False, with nothing emitted, when the scene is not supported.
+#[inline(always)]
+fn project_with<V: Vector>(
+    ctx: &SelectionContext<'_, f64, PointRobot>,
+    p0: &GoalDistribution<f64>,
+    x0: &Pose<f64>,
+    horizon: Horizon,
+    commands: &[Command<f64>],
+    mut emit: impl FnMut(usize, Option<&Projected>),
+) -> bool {
+    let Some(scene) = Scene::new(ctx, p0, x0) else {
+        return false;
     };
     match x0.space() {
         Space::R2 => scene.run::<V, 2>(ctx, horizon, commands, &mut emit),
@@ -81,20 +96,6 @@ pub struct Projected {
     /// `x_r(t; u_h)`, the projected pose.
     pub state: Pose<f64>,
 }
-
-impl Projected {
-    fn of(r: &Rollout<f64, Pose<f64>>) -> Self {
-        Self {
-            p: *r.p(),
-            p_short: *r.p_short(),
-            state: *r.state(),
-        }
-    }
-}
-
-/// Rollouts per call of the lane-wise projection in [`project`]: a stack
-/// buffer, so no allocation.
-const CHUNK: usize = 16;
 
 /// The rollouts of mode selection's forward projection for a point robot,
 /// `V::LANES` at a time: `out[i]` is what the scalar rollout holding
@@ -117,22 +118,17 @@ pub fn project<V: Vector>(
     commands: &[Command<f64>],
     out: &mut [Projected],
 ) -> bool {
-    if commands.len() != out.len() || Scene::new(ctx, p0, x0).is_none() {
+    if commands.len() != out.len() {
         return false;
     }
-    let mut buf = [Rollout::new(*p0, *x0); CHUNK];
-    for (cs, os) in commands.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
-        let Some(rs) = buf.get_mut(..cs.len()) else {
-            return false;
-        };
-        if !project_point::<V>(ctx, p0, x0, horizon, cs, rs) {
-            return false;
+    project_with::<V>(ctx, p0, x0, horizon, commands, |i, end| {
+        if let (Some(o), Some(u)) = (out.get_mut(i), commands.get(i)) {
+            *o = match end {
+                Some(e) => *e,
+                None => scalar_rollout(ctx, p0, x0, horizon, u),
+            };
         }
-        for (o, r) in os.iter_mut().zip(rs.iter()) {
-            *o = Projected::of(r);
-        }
-    }
-    true
+    })
 }
 
 /// [`project`] one rollout at a time, with the scalar code (the reference
@@ -147,11 +143,26 @@ pub fn project_scalar(
     out: &mut [Projected],
 ) {
     for (o, u) in out.iter_mut().zip(commands) {
-        let mut r = Rollout::new(*p0, *x0);
-        r.start(ctx, u, p0, x0);
-        let mut budget = u32::MAX;
-        r.advance(ctx, horizon, &mut budget);
-        *o = Projected::of(&r);
+        *o = scalar_rollout(ctx, p0, x0, horizon, u);
+    }
+}
+
+/// The scalar rollout of `u`.
+fn scalar_rollout(
+    ctx: &SelectionContext<'_, f64, PointRobot>,
+    p0: &GoalDistribution<f64>,
+    x0: &Pose<f64>,
+    horizon: Horizon,
+    u: &Command<f64>,
+) -> Projected {
+    let mut r = Rollout::new(*p0, *x0);
+    r.start(ctx, u, p0, x0);
+    let mut budget = u32::MAX;
+    r.advance(ctx, horizon, &mut budget);
+    Projected {
+        p: *r.p(),
+        p_short: *r.p_short(),
+        state: *r.state(),
     }
 }
 

@@ -2,7 +2,7 @@
 //! random scenes.
 
 use super::projection::{project_point, wrap_angle};
-use super::{Lanes, Vector, f64x4};
+use super::{Lanes, Projected, Vector, f64x4, project, project_scalar};
 use crate::pose::dimension_weights;
 use crate::rotation::exp_so3;
 use crate::selection::{Horizon, Rollout, SelectionContext, SelectionParams};
@@ -165,7 +165,30 @@ impl Case {
         let (p0, x0, h, c) = (&self.p0, &self.x0, self.horizon, &self.commands[..]);
         run("Lanes<4>", lanes::<Lanes<4>>(&ctx, p0, x0, h, c))?;
         run("Lanes<8>", lanes::<Lanes<8>>(&ctx, p0, x0, h, c))?;
-        run("f64x4", lanes::<f64x4>(&ctx, p0, x0, h, c))
+        run("f64x4", lanes::<f64x4>(&ctx, p0, x0, h, c))?;
+        // The public entry points, which skip the rollouts.
+        let blank = Projected {
+            p: *p0,
+            p_short: *p0,
+            state: *x0,
+        };
+        let mut reference = std::vec![blank; c.len()];
+        project_scalar(&ctx, p0, x0, h, c, &mut reference);
+        let mut got = std::vec![blank; c.len()];
+        if !project::<Lanes<4>>(&ctx, p0, x0, h, c, &mut got) {
+            return Err(String::from("project: not supported"));
+        }
+        for (i, ((g, r), w)) in got.iter().zip(&reference).zip(&want).enumerate() {
+            let same_as = |x: &Projected| {
+                same_all(x.p.probabilities(), w.p().probabilities())
+                    && same_all(x.p_short.probabilities(), w.p_short().probabilities())
+                    && same_pose(&x.state, w.state())
+            };
+            if !same_as(g) || !same_as(r) {
+                return Err(format!("project, rollout {i}: {g:?}, scalar {r:?}"));
+            }
+        }
+        Ok(())
     }
 }
 
