@@ -586,3 +586,44 @@ fn wrap_angle_matches_scalar() {
         assert!(same_all(&got8, &want), "{c:?}: {got8:?} {want:?}");
     }
 }
+
+/// Finite DNF weights whose sum overflows: the lanes hand the update to the
+/// scalar code's scaled normalisation, for those lanes only.
+#[test]
+fn overflowing_weights_take_the_scalar_normalisation() {
+    let goals = GoalSet::new(&[
+        Pose::R2(Vector2::new(1.0, 0.0)),
+        Pose::R2(Vector2::new(2.0, 0.0)),
+        Pose::R2(Vector2::new(0.0, 1.0)),
+    ])
+    .unwrap();
+    let mut ahead = Command::zeros();
+    ahead[0] = 0.5;
+    let mut up = Command::zeros();
+    up[1] = 0.5;
+    let case = Case {
+        goals,
+        x0: Pose::R2(Vector2::new(0.0, 0.0)),
+        p0: GoalDistribution::uniform(3).unwrap(),
+        inference: Inference::Dnf(DnfParams {
+            tau_moving: 1e300,
+            tau_idle: 1e300,
+            lambda: 5.0,
+            proximity_radius: None,
+        }),
+        // `p + dt lambda sigma(1)` is about 1.2e308 for each goal ahead.
+        dt: 1e308,
+        weights: None,
+        modes: ModeSet::singles(2).unwrap(),
+        commands: std::vec![ahead, up, Command::zeros(), ahead, -ahead],
+        horizon: Horizon::single(1),
+        params: SelectionParams::paper(),
+    };
+    let ctx = case.ctx();
+    let total: f64 = {
+        let r = scalar(&ctx, &case.p0, &case.x0, case.horizon, &ahead);
+        r.p().probabilities().iter().sum()
+    };
+    assert!((total - 1.0).abs() < 1e-12);
+    case.check().unwrap();
+}
