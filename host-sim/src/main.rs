@@ -17,12 +17,23 @@ struct Cli {
     /// Hide the progress bar.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Mode selection's projection on this machine: `auto` runs rollouts
+    /// across the widest SIMD lanes it has (AVX-512, AVX2, SSE2, detected at
+    /// run time), `off` one at a time; the results are identical.
+    #[arg(long, global = true, value_enum, default_value_t = Simd::Auto)]
+    simd: Simd,
     /// Whether a trial's conditions share projected rollouts; the results
     /// are identical either way.
     #[arg(long, global = true, value_enum, default_value_t = Switch::On)]
     memo: Switch,
     #[command(subcommand)]
     command: Option<Command>,
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Simd {
+    Auto,
+    Off,
 }
 
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,6 +105,7 @@ fn run() -> Result<()> {
         }
     };
     let quiet = cli.quiet;
+    host_sim::engine::projection::set_lanes(cli.simd == Simd::Auto);
     host_sim::engine::projection::set_memo(cli.memo == Switch::On);
     match cli.command.unwrap_or(Command::Study(Default::default())) {
         Command::Study(a) => commands::study::run(a, quiet),

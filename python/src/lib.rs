@@ -846,8 +846,10 @@ fn run_and_render<S: Study + Send>(
         let conditions = study.conditions();
         let mut sorted: Vec<&host_sim::engine::Record> = records.iter().collect();
         sorted.sort_by_key(|r| r.key(&groups, &conditions));
-        let csv = host_sim::render::output::records_csv(study.layout(), &sorted)?;
-        let stats = analyse(&records, &groups, &conditions);
+        let rows: Vec<(Vec<String>, &host_sim::engine::Record)> =
+            sorted.into_iter().map(|r| (Vec::new(), r)).collect();
+        let csv = host_sim::render::table::records_csv_with(study.layout(), &[], &rows)?;
+        let stats = analyse(&records, &groups, &conditions)?;
         let summary = serde_json::to_string(&summary_json(&study, &stats))?;
         Ok((String::from_utf8(csv)?, summary))
     });

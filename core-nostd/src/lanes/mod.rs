@@ -139,7 +139,7 @@ pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};
 pub use log::{log, log2};
-pub use projection::{Projected, project, project_scalar};
+pub use projection::{Projected, project, project_point, project_scalar};
 pub use single::{
     acosf, acosf_clamped, atan2f, atanf, cosf, expf, fabsf, floorf, fmaxf, fminf, log2f, logf,
     sinf, sqrtf,

@@ -33,10 +33,11 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// when this context is not supported (the caller then projects them one
 /// by one): the kinematics, the goals and `x0` in different spaces, or a
 /// goal count other than `p0`'s.
+///
+/// This is the form a [`Projector`](crate::selection::Projector) returns;
+/// like [`project`], it is inlined into its caller.
 #[inline(always)]
-// The selection's projection is to call it; until then only the tests do.
-#[cfg_attr(not(test), allow(dead_code))]
-pub(crate) fn project_point<V: Vector>(
+pub fn project_point<V: Vector>(
     ctx: &SelectionContext<'_, f64, PointRobot>,
     p0: &GoalDistribution<f64>,
     x0: &Pose<f64>,

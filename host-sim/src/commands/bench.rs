@@ -31,6 +31,15 @@ pub fn run(a: Args) -> Result<()> {
         pool.current_num_threads(),
         a.trials
     );
+    say!(
+        "projection: {}; memo {}",
+        crate::engine::projection::path().describe(),
+        if crate::engine::projection::memo_on() {
+            "on"
+        } else {
+            "off"
+        }
+    );
     say!("group                           scheme  trials/s   ms/trial");
     let points = PointStudy::new(StudyConfig::preset(Preset::Paper));
     time_study(&pool, &points, a.trials, "study")?;

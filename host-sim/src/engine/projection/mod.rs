@@ -21,11 +21,19 @@
 //! context changes (a new trial has new goals) and when it is full. Only
 //! point robots ([`Kinematics::point_robot`]) are memoised: their state's
 //! bits are the pose's.
+//!
+//! ## Lanes
+//!
+//! The rollouts the memo does not have are projected together, across the
+//! lanes of the widest vector unit this machine has ([`lanes`]).
+
+mod lanes;
 
 use intent_core::selection::{
     BATCH, Horizon, Projector, Rollout, SelectionContext, Serial, Snapshot,
 };
 use intent_core::{Command, Kinematics, MAX_DIMS, MAX_GOALS, PointRobot, Pose, Real};
+pub use lanes::{LanePath, path, set_lanes};
 use rustc_hash::FxHashMap;
 use std::any::Any;
 use std::cell::RefCell;
@@ -65,6 +73,11 @@ pub fn set_memo(on: bool) {
     MEMO_ON.store(on, Ordering::Relaxed);
 }
 
+/// Whether the memo is on.
+pub fn memo_on() -> bool {
+    MEMO_ON.load(Ordering::Relaxed)
+}
+
 /// Rollouts looked up in the memo and found there since the last
 /// [`take_memo_counts`].
 pub fn take_memo_counts() -> (u64, u64) {
@@ -91,10 +104,11 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
             Serial.project(ctx, at, horizon, commands, out);
             return;
         };
-        let context = MEMO_ON
-            .load(Ordering::Relaxed)
-            .then(|| context_bytes(ctx))
-            .flatten();
+        let mut buf = [0u8; CONTEXT_BYTES];
+        let context = match MEMO_ON.load(Ordering::Relaxed) {
+            true => context_bytes(ctx, &mut buf),
+            false => None,
+        };
         let Some(context) = context else {
             project_point(robot, ctx, at, horizon, commands, out);
             return;
@@ -116,7 +130,8 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
             };
             if memo.context != context || memo.rollouts.len() >= MEMO_CAPACITY {
                 memo.rollouts.clear();
-                memo.context = context;
+                memo.context.clear();
+                memo.context.extend_from_slice(context);
             }
             let pose = ctx.kinematics.pose(at.x0);
             // The rollouts not found, projected together afterwards.
@@ -159,23 +174,38 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
     }
 }
 
-/// Projects a point robot's rollouts.
+/// Projects a point robot's rollouts: across lanes where this process may
+/// and the core has a lane-wise form of the context, else one at a time.
 fn project_point<R: Real, K: Kinematics<R>>(
-    _robot: PointRobot,
+    robot: PointRobot,
     ctx: &SelectionContext<'_, R, K>,
     at: &Snapshot<'_, R, K::State>,
     horizon: Horizon,
     commands: &[Command<R>],
     out: &mut [Rollout<R, K::State>],
 ) {
+    if commands.len() > 1
+        && path() != LanePath::Off
+        && lanes::project_f64(robot, ctx, at, horizon, commands, out)
+    {
+        return;
+    }
     Serial.project(ctx, at, horizon, commands, out);
 }
 
+/// Bytes of a context's serialised form at most (8 SE(3) goals, the
+/// inference, the period and the weights take under 1 KB).
+const CONTEXT_BYTES: usize = 2048;
+
 /// The context's bits: the goals, the inference, the period and the
-/// weights (what a rollout reads besides its snapshot and command).
-fn context_bytes<R: Real, K: Kinematics<R>>(ctx: &SelectionContext<'_, R, K>) -> Option<Vec<u8>> {
+/// weights (what a rollout reads besides its snapshot and command), into
+/// `buf`; `None` when they do not fit (then nothing is memoised).
+fn context_bytes<'b, R: Real, K: Kinematics<R>>(
+    ctx: &SelectionContext<'_, R, K>,
+    buf: &'b mut [u8; CONTEXT_BYTES],
+) -> Option<&'b [u8]> {
     let whole = (ctx.goals, ctx.inference, ctx.dt, ctx.weights);
-    postcard::to_allocvec(&whole).ok()
+    postcard::to_slice(&whole, buf).ok().map(|b| &*b)
 }
 
 fn key<R: Real>(
