@@ -4,8 +4,10 @@
 //! without `std`). It is the kernel layer for a lane-wise forward
 //! projection on the host, in which several rollouts of the selection's
 //! projection run side by side in the lanes of one SIMD register, and that
-//! projection for the point robots ([`project`], in `projection`), bit for
-//! bit the scalar rollouts'.
+//! projection for the point robots ([`project_point`], [`project`], in
+//! `projection`), bit for bit the scalar rollouts'. A host reaches it
+//! through a [`Projector`](crate::selection::Projector): host-sim's runs it
+//! on the widest vector unit it finds at run time.
 //!
 //! # Why lanes
 //!

@@ -23,19 +23,20 @@ use crate::inference::{Evidence, Likelihood};
 use crate::pose::{norm_n, weigh};
 use crate::real::pi;
 use crate::rotation::{log_so3, mul3_bt};
-use crate::selection::{Horizon, Rollout, SelectionContext};
+use crate::selection::{Emit, Horizon, Rollout, SelectionContext};
 use crate::{Command, GoalDistribution, Inference, MAX_DIMS, MAX_GOALS, PointRobot, Pose, Space};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Projects rollout `i` holding `commands[i]` from `(p0, x0)` for
-/// `horizon`, `V::LANES` rollouts at a time, into `out[i]`
-/// (`commands.len() == out.len()`). Returns false, with `out` untouched,
-/// when this context is not supported (the caller then projects them one
-/// by one): the kinematics, the goals and `x0` in different spaces, or a
-/// goal count other than `p0`'s.
+/// `horizon`, `V::LANES` rollouts at a time, and hands each finished
+/// rollout to `emit` with its index `i` (once per command, in no fixed
+/// order). Returns false, with nothing emitted, when this context is not
+/// supported (the caller then projects them one by one): the kinematics,
+/// the goals and `x0` in different spaces, or a goal count other than
+/// `p0`'s.
 ///
-/// This is the form a [`Projector`](crate::selection::Projector) returns;
-/// like [`project`], it is inlined into its caller.
+/// This is the form a [`Projector`](crate::selection::Projector) hands
+/// on; like [`project`], it is inlined into its caller.
 #[inline(always)]
 pub fn project_point<V: Vector>(
     ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -43,13 +44,10 @@ pub fn project_point<V: Vector>(
     x0: &Pose<f64>,
     horizon: Horizon,
     commands: &[Command<f64>],
-    out: &mut [Rollout<f64, Pose<f64>>],
+    emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
-    if commands.len() != out.len() {
-        return false;
-    }
     project_with::<V>(ctx, p0, x0, horizon, commands, |i, end| {
-        if let (Some(o), Some(u)) = (out.get_mut(i), commands.get(i)) {
+        if let Some(u) = commands.get(i) {
             let mut r = Rollout::new(*p0, *x0);
             r.start(ctx, u, p0, x0);
             match end {
@@ -59,7 +57,7 @@ pub fn project_point<V: Vector>(
                     r.advance(ctx, horizon, &mut budget);
                 }
             }
-            *o = r;
+            emit(i, &r);
         }
     })
 }

@@ -85,8 +85,16 @@ fn lanes<V: Vector>(
     horizon: Horizon,
     commands: &[Command<f64>],
 ) -> Option<Vec<Rollout<f64, Pose<f64>>>> {
-    let mut out = std::vec![Rollout::new(*p0, *x0); commands.len()];
-    project_point::<V>(ctx, p0, x0, horizon, commands, &mut out).then_some(out)
+    let mut out = std::vec![None; commands.len()];
+    let ok = project_point::<V>(ctx, p0, x0, horizon, commands, &mut |i, r| {
+        // Each index exactly once.
+        assert!(out[i].replace(*r).is_none(), "rollout {i} emitted twice");
+    });
+    ok.then(|| {
+        out.into_iter()
+            .map(|r| r.expect("every rollout emitted"))
+            .collect()
+    })
 }
 
 /// The first rollout whose lanes' result is not the scalar one.
@@ -430,25 +438,24 @@ fn edge_horizons() {
     }
 }
 
-/// A context the lanes do not run is refused, with `out` untouched.
+/// A context the lanes do not run is refused, with nothing emitted.
 #[test]
 fn unsupported_is_refused() {
     let mut case = random_case(7, &[Space::R2], None);
     // The goals disagree with the start distribution's goal count.
     case.p0 = GoalDistribution::uniform(case.goals.len() + 1).unwrap();
     let ctx = case.ctx();
-    let marker = GoalDistribution::uniform(1).unwrap();
-    let mut out = std::vec![Rollout::new(marker, case.x0); case.commands.len()];
+    let mut emitted = 0;
     let ok = project_point::<Lanes<4>>(
         &ctx,
         &case.p0,
         &case.x0,
         case.horizon,
         &case.commands,
-        &mut out,
+        &mut |_, _| emitted += 1,
     );
     assert!(!ok);
-    assert!(out.iter().all(|r| r.p() == &marker));
+    assert_eq!(emitted, 0);
 }
 
 /// R2, goals at (1, 0) and (-1, 0), the robot at the origin, `u = (0.5, 0)`,

@@ -232,7 +232,6 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             x0,
             candidates,
             group,
-            rollout,
             totals,
             rng,
             ..
@@ -244,7 +243,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
         };
         let groups = plan.groups(ctx).min(MAX_MODES);
         let horizon = plan.horizon(ctx);
-        let mut batch = Batch::new(*rollout);
+        let mut batch = Batch::new();
         for g in 0..groups {
             for i in 0..plan.rollouts(ctx, &at, g) {
                 // Commands are drawn in the sliced job's order (the only
@@ -261,20 +260,21 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
     }
 }
 
-/// Rollouts waiting to be projected, with the group each belongs to.
-struct Batch<R: Real, S: Copy> {
+/// Rollouts waiting to be projected: their commands, the group each
+/// belongs to, and, once projected, their values.
+struct Batch<R: Real> {
     commands: [Command<R>; BATCH],
     groups: [usize; BATCH],
-    rollouts: [Rollout<R, S>; BATCH],
+    values: [R; BATCH],
     len: usize,
 }
 
-impl<R: Real, S: Copy> Batch<R, S> {
-    fn new(blank: Rollout<R, S>) -> Self {
+impl<R: Real> Batch<R> {
+    fn new() -> Self {
         Self {
             commands: [Command::zeros(); BATCH],
             groups: [0; BATCH],
-            rollouts: [blank; BATCH],
+            values: [R::zero(); BATCH],
             len: 0,
         }
     }
@@ -294,30 +294,36 @@ impl<R: Real, S: Copy> Batch<R, S> {
 
     /// Projects the batch and adds each rollout's value to its group's
     /// total, in the order the rollouts were pushed (the sliced job's
-    /// order of summation).
-    fn flush<P: Plan<R>, K: Kinematics<R, State = S>, J: Projector<R, K>>(
+    /// order of summation), whatever order the projector hands them in.
+    fn flush<P: Plan<R>, K: Kinematics<R>, J: Projector<R, K>>(
         &mut self,
         plan: &P,
         ctx: &SelectionContext<'_, R, K>,
-        at: &Snapshot<'_, R, S>,
+        at: &Snapshot<'_, R, K::State>,
         horizon: Horizon,
         projector: &mut J,
         totals: &mut [R; MAX_MODES],
     ) {
         let n = self.len.min(BATCH);
         self.len = 0;
+        let Some(commands) = self.commands.get(..n) else {
+            return;
+        };
         if n == 0 {
             return;
         }
-        let (Some(commands), Some(out)) = (self.commands.get(..n), self.rollouts.get_mut(..n))
-        else {
-            return;
-        };
-        projector.project(ctx, at, horizon, commands, out);
-        for (r, &g) in out.iter().zip(&self.groups) {
-            let value = plan.value(ctx, at, r);
+        // A value the projector failed to hand on adds zero, not a stale
+        // value of the batch before.
+        self.values = [R::zero(); BATCH];
+        let values = &mut self.values;
+        projector.project(ctx, at, horizon, commands, &mut |i, r| {
+            if let Some(v) = values.get_mut(i) {
+                *v = plan.value(ctx, at, r);
+            }
+        });
+        for (&v, &g) in self.values.iter().zip(&self.groups).take(n) {
             if let Some(total) = totals.get_mut(g) {
-                *total += value;
+                *total += v;
             }
         }
     }

@@ -21,20 +21,27 @@ use crate::{Command, Real};
 /// uses (2, 4, 8), and small enough that a batch stays on the stack.
 pub const BATCH: usize = 16;
 
+/// Where a [`Projector`] hands each finished rollout, with its index in the
+/// batch.
+pub type Emit<'e, R, S> = dyn FnMut(usize, &Rollout<R, S>) + 'e;
+
 /// Projects batches of rollouts for
 /// [`SelectionJob::run_with`](super::SelectionJob::run_with).
 pub trait Projector<R: Real, K: Kinematics<R>> {
     /// Projects rollout `i`, holding `commands[i]` from the snapshot `at`
-    /// for `horizon`, into `out[i]` (`commands` and `out` have the same
-    /// length, at most [`BATCH`]). Every `out[i]` must equal what
-    /// [`Rollout::run`] gives for `commands[i]`, bit for bit.
+    /// for `horizon` (`commands` has at most [`BATCH`] entries), and hands
+    /// it to `emit` with its index: exactly once for every `i`, in any
+    /// order. Each rollout must be what [`Rollout::run`] gives for
+    /// `commands[i]`, bit for bit. (The job keeps no rollouts of its own:
+    /// `emit` reads each one's value, so a batch costs the job no more
+    /// memory than its commands.)
     fn project(
         &mut self,
         ctx: &SelectionContext<'_, R, K>,
         at: &Snapshot<'_, R, K::State>,
         horizon: Horizon,
         commands: &[Command<R>],
-        out: &mut [Rollout<R, K::State>],
+        emit: &mut Emit<'_, R, K::State>,
     );
 }
 
@@ -50,10 +57,10 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for Serial {
         at: &Snapshot<'_, R, K::State>,
         horizon: Horizon,
         commands: &[Command<R>],
-        out: &mut [Rollout<R, K::State>],
+        emit: &mut Emit<'_, R, K::State>,
     ) {
-        for (u, r) in commands.iter().zip(out.iter_mut()) {
-            *r = Rollout::run(ctx, u, at.p0, at.x0, horizon);
+        for (i, u) in commands.iter().enumerate() {
+            emit(i, &Rollout::run(ctx, u, at.p0, at.x0, horizon));
         }
     }
 }

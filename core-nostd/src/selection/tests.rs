@@ -535,16 +535,16 @@ impl<K: Kinematics<f64>> Projector<f64, K> for BackToFront {
         at: &Snapshot<'_, f64, K::State>,
         horizon: Horizon,
         commands: &[Command<f64>],
-        out: &mut [Rollout<f64, K::State>],
+        emit: &mut Emit<'_, f64, K::State>,
     ) {
-        for (u, r) in commands.iter().zip(out.iter_mut()).rev() {
-            *r = Rollout::run(ctx, u, at.p0, at.x0, horizon);
+        for (i, u) in commands.iter().enumerate().rev() {
+            emit(i, &Rollout::run(ctx, u, at.p0, at.x0, horizon));
         }
     }
 }
 
-/// Breaks the contract: the last rollout of every batch is left at its
-/// snapshot, as a projector that lost a lane would.
+/// Breaks the contract: the last rollout of every batch is never handed
+/// on, as a projector that lost a lane would.
 struct DropsTheLast;
 
 impl<K: Kinematics<f64>> Projector<f64, K> for DropsTheLast {
@@ -554,10 +554,10 @@ impl<K: Kinematics<f64>> Projector<f64, K> for DropsTheLast {
         at: &Snapshot<'_, f64, K::State>,
         horizon: Horizon,
         commands: &[Command<f64>],
-        out: &mut [Rollout<f64, K::State>],
+        emit: &mut Emit<'_, f64, K::State>,
     ) {
         let n = commands.len().saturating_sub(1);
-        Serial.project(ctx, at, horizon, &commands[..n], &mut out[..n]);
+        Serial.project(ctx, at, horizon, &commands[..n], emit);
     }
 }
 
@@ -600,7 +600,8 @@ fn a_batched_selection_chooses_what_the_sliced_one_does() {
             }
         }
         // The check has teeth: a projector that loses a rollout changes
-        // KL's scores (the lost rollout's KL is 0, the others' are not).
+        // KL's scores (the lost rollout's value stays 0; the others' KL is
+        // positive).
         let p = GoalDistribution::uniform(2).unwrap();
         let sliced = select_mode_seeded(&ctx, SelectionScheme::Kl, &p, &state, 0, 9);
         let job = SelectionJob::new(SelectionScheme::Kl, p, state, 0, 9);

@@ -16,7 +16,7 @@
 //! exactly when the period's type is) and otherwise declines.
 
 use intent_core::lanes::{Lanes, f64x4, project_point};
-use intent_core::selection::{BATCH, Horizon, Rollout, SelectionContext, Snapshot};
+use intent_core::selection::{BATCH, Emit, Horizon, Rollout, SelectionContext, Snapshot};
 use intent_core::{
     Command, GoalDistribution, GoalSet, Inference, Kinematics, MAX_DIMS, MAX_GOALS, PointRobot,
     Pose, Real, SelectionParams,
@@ -84,15 +84,15 @@ pub fn path() -> LanePath {
 }
 
 /// Projects the batch across lanes when the context is an `f64` point
-/// robot's; false, and `out` untouched, otherwise (or when the core has no
-/// lane-wise form of the context).
+/// robot's, handing each rollout to `emit`; false, with nothing emitted,
+/// otherwise (or when the core has no lane-wise form of the context).
 pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     robot: PointRobot,
     ctx: &SelectionContext<'_, R, K>,
     at: &Snapshot<'_, R, K::State>,
     horizon: Horizon,
     commands: &[Command<R>],
-    out: &mut [Rollout<R, K::State>],
+    emit: &mut Emit<'_, R, K::State>,
 ) -> bool {
     let typed = || {
         let dt = *(&ctx.dt as &dyn Any).downcast_ref::<f64>()?;
@@ -121,32 +121,24 @@ pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     let n = commands.len().min(BATCH);
     let mut u64s = [Command::<f64>::zeros(); BATCH];
     for (dst, u) in u64s.iter_mut().zip(commands) {
+        // Exact: `R` is `f64` here.
         *dst = u.map(|x| x.to_f64());
     }
-    let Some(first) = out
-        .first()
-        .and_then(|r| (r as &dyn Any).downcast_ref::<Rollout<f64, Pose<f64>>>())
-    else {
-        return false;
-    };
-    let mut done = [*first; BATCH];
-    let (us, rs) = (&u64s[..n], &mut done[..n]);
-    if !run_lanes(&ctx64, p0, x0, horizon, us, rs) {
-        return false;
-    }
-    for (dst, r) in out.iter_mut().zip(&done[..n]) {
-        match (dst as &mut dyn Any).downcast_mut::<Rollout<f64, Pose<f64>>>() {
-            Some(d) => *d = *r,
-            None => return false,
+    // The rollouts come back as `f64` point-robot rollouts, which is what
+    // `Rollout<R, K::State>` is here: the downcast cannot fail.
+    let mut back = |i: usize, r: &Rollout<f64, Pose<f64>>| {
+        if let Some(r) = (r as &dyn Any).downcast_ref::<Rollout<R, K::State>>() {
+            emit(i, r);
         }
-    }
-    true
+    };
+    run_lanes(&ctx64, p0, x0, horizon, &u64s[..n], &mut back)
 }
 
 /// The lane-wise projection on this process's [`path`]. The calls into the
 /// functions compiled for wider units are this crate's only `unsafe`
-/// operations: calling a `#[target_feature]` function on a processor
-/// without the feature is undefined, and `path` is what rules that out.
+/// operations besides the process reaper's: calling a `#[target_feature]`
+/// function on a processor without the feature is undefined, and `path` is
+/// what rules that out.
 #[allow(unsafe_code)]
 fn run_lanes(
     ctx64: &SelectionContext<'_, f64, PointRobot>,
@@ -154,28 +146,28 @@ fn run_lanes(
     x0: &Pose<f64>,
     horizon: Horizon,
     us: &[Command<f64>],
-    rs: &mut [Rollout<f64, Pose<f64>>],
+    emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
     let n = us.len();
     match path() {
         LanePath::Off => false,
-        LanePath::Baseline => project_point::<f64x4>(ctx64, p0, x0, horizon, us, rs),
+        LanePath::Baseline => project_point::<f64x4>(ctx64, p0, x0, horizon, us, emit),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `path` returns `Avx2` only when the processor reports
-        // AVX2 (`is_x86_feature_detected!`), which is all these functions'
-        // target features require.
-        LanePath::Avx2 => unsafe { avx2(ctx64, p0, x0, horizon, us, rs) },
+        // AVX2 (`is_x86_feature_detected!`), which is all this function's
+        // target feature requires.
+        LanePath::Avx2 => unsafe { avx2(ctx64, p0, x0, horizon, us, emit) },
         // Four rollouts or fewer (R2's ENT and KL) would leave half of
         // eight lanes padding: four AVX2 lanes do them in one pass.
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `path` returns `Avx512` only when the processor reports
         // both AVX-512F and AVX2.
-        LanePath::Avx512 if n <= 4 => unsafe { avx2(ctx64, p0, x0, horizon, us, rs) },
+        LanePath::Avx512 if n <= 4 => unsafe { avx2(ctx64, p0, x0, horizon, us, emit) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above.
-        LanePath::Avx512 => unsafe { avx512(ctx64, p0, x0, horizon, us, rs) },
+        LanePath::Avx512 => unsafe { avx512(ctx64, p0, x0, horizon, us, emit) },
         #[cfg(not(target_arch = "x86_64"))]
-        _ => false,
+        _ => project_point::<f64x4>(ctx64, p0, x0, horizon, us, emit),
     }
 }
 
@@ -188,9 +180,9 @@ fn avx2(
     x0: &Pose<f64>,
     horizon: Horizon,
     commands: &[Command<f64>],
-    out: &mut [Rollout<f64, Pose<f64>>],
+    emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
-    project_point::<Lanes<4>>(ctx, p0, x0, horizon, commands, out)
+    project_point::<Lanes<4>>(ctx, p0, x0, horizon, commands, emit)
 }
 
 /// [`project_point`] with eight lanes, compiled for AVX-512F (512-bit).
@@ -202,7 +194,7 @@ fn avx512(
     x0: &Pose<f64>,
     horizon: Horizon,
     commands: &[Command<f64>],
-    out: &mut [Rollout<f64, Pose<f64>>],
+    emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
-    project_point::<Lanes<8>>(ctx, p0, x0, horizon, commands, out)
+    project_point::<Lanes<8>>(ctx, p0, x0, horizon, commands, emit)
 }

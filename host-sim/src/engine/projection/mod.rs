@@ -30,7 +30,7 @@
 mod lanes;
 
 use intent_core::selection::{
-    BATCH, Horizon, Projector, Rollout, SelectionContext, Serial, Snapshot,
+    BATCH, Emit, Horizon, Projector, Rollout, SelectionContext, Serial, Snapshot,
 };
 use intent_core::{Command, Kinematics, MAX_DIMS, MAX_GOALS, PointRobot, Pose, Real};
 pub use lanes::{LanePath, path, set_lanes};
@@ -53,7 +53,10 @@ type Key = [u64; KEY_WORDS];
 
 /// One thread's rollouts of one context, for one precision and state type.
 struct Memo<R: Real, S: Copy> {
+    /// The context's serialised bytes.
     context: Vec<u8>,
+    /// Where the next call's context is serialised, to compare.
+    scratch: Vec<u8>,
     rollouts: FxHashMap<Key, Rollout<R, S>>,
 }
 
@@ -98,25 +101,21 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
         at: &Snapshot<'_, R, K::State>,
         horizon: Horizon,
         commands: &[Command<R>],
-        out: &mut [Rollout<R, K::State>],
+        emit: &mut Emit<'_, R, K::State>,
     ) {
         let Some(robot) = ctx.kinematics.point_robot() else {
-            Serial.project(ctx, at, horizon, commands, out);
+            Serial.project(ctx, at, horizon, commands, emit);
             return;
         };
-        let mut buf = [0u8; CONTEXT_BYTES];
-        let context = match MEMO_ON.load(Ordering::Relaxed) {
-            true => context_bytes(ctx, &mut buf),
-            false => None,
-        };
-        let Some(context) = context else {
-            project_point(robot, ctx, at, horizon, commands, out);
+        if !MEMO_ON.load(Ordering::Relaxed) {
+            project_point(robot, ctx, at, horizon, commands, emit);
             return;
-        };
+        }
         MEMO.with_borrow_mut(|slot| {
             let fresh = || -> Box<dyn Any> {
                 Box::new(Memo::<R, K::State> {
                     context: Vec::new(),
+                    scratch: Vec::new(),
                     rollouts: FxHashMap::default(),
                 })
             };
@@ -125,52 +124,65 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 *boxed = fresh();
             }
             let Some(memo) = boxed.downcast_mut::<Memo<R, K::State>>() else {
-                project_point(robot, ctx, at, horizon, commands, out);
+                project_point(robot, ctx, at, horizon, commands, emit);
                 return;
             };
-            if memo.context != context || memo.rollouts.len() >= MEMO_CAPACITY {
-                memo.rollouts.clear();
-                memo.context.clear();
-                memo.context.extend_from_slice(context);
+            if !memo.enter(ctx) {
+                project_point(robot, ctx, at, horizon, commands, emit);
+                return;
             }
             let pose = ctx.kinematics.pose(at.x0);
             // The rollouts not found, projected together afterwards.
-            let Some(&blank) = out.first() else { return };
-            let mut missing = [(0usize, [0u64; KEY_WORDS]); BATCH];
+            let mut missing = [0usize; BATCH];
             let mut missing_commands = [Command::<R>::zeros(); BATCH];
-            let mut projected = [blank; BATCH];
-            let mut n_missing = 0;
-            for (i, (u, r)) in commands.iter().zip(out.iter_mut()).enumerate() {
-                let key = key(at, &pose, u, horizon);
-                if let Some(found) = memo.rollouts.get(&key) {
-                    *r = *found;
-                } else if let (Some(m), Some(c)) = (
-                    missing.get_mut(n_missing),
-                    missing_commands.get_mut(n_missing),
-                ) {
-                    *m = (i, key);
+            let mut n = 0;
+            for (i, u) in commands.iter().enumerate() {
+                if let Some(found) = memo.rollouts.get(&key(at, &pose, u, horizon)) {
+                    emit(i, found);
+                } else if let (Some(m), Some(c)) = (missing.get_mut(n), missing_commands.get_mut(n))
+                {
+                    *m = i;
                     *c = *u;
-                    n_missing += 1;
+                    n += 1;
                 }
             }
-            let n = n_missing.min(BATCH);
+            let n = n.min(BATCH);
+            let rollouts = &mut memo.rollouts;
             project_point(
                 robot,
                 ctx,
                 at,
                 horizon,
                 &missing_commands[..n],
-                &mut projected[..n],
+                &mut |j, r| {
+                    if let (Some(&i), Some(u)) = (missing.get(j), missing_commands.get(j)) {
+                        rollouts.insert(key(at, &pose, u, horizon), *r);
+                        emit(i, r);
+                    }
+                },
             );
-            for (&(i, key), r) in missing.iter().zip(&projected).take(n) {
-                if let Some(slot) = out.get_mut(i) {
-                    *slot = *r;
-                }
-                memo.rollouts.insert(key, *r);
-            }
             LOOKUPS.fetch_add(commands.len() as u64, Ordering::Relaxed);
             HITS.fetch_add((commands.len() - n) as u64, Ordering::Relaxed);
         });
+    }
+}
+
+impl<R: Real, S: Copy> Memo<R, S> {
+    /// Makes the memo this context's: emptied when the context differs
+    /// from the one it holds (or it is full). False when the context
+    /// cannot be serialised (nothing is memoised then).
+    fn enter<K: Kinematics<R>>(&mut self, ctx: &SelectionContext<'_, R, K>) -> bool {
+        self.scratch.clear();
+        let whole = (ctx.goals, ctx.inference, ctx.dt, ctx.weights);
+        let Ok(bytes) = postcard::to_extend(&whole, std::mem::take(&mut self.scratch)) else {
+            return false;
+        };
+        self.scratch = bytes;
+        if self.context != self.scratch || self.rollouts.len() >= MEMO_CAPACITY {
+            self.rollouts.clear();
+            std::mem::swap(&mut self.context, &mut self.scratch);
+        }
+        true
     }
 }
 
@@ -182,30 +194,15 @@ fn project_point<R: Real, K: Kinematics<R>>(
     at: &Snapshot<'_, R, K::State>,
     horizon: Horizon,
     commands: &[Command<R>],
-    out: &mut [Rollout<R, K::State>],
+    emit: &mut Emit<'_, R, K::State>,
 ) {
     if commands.len() > 1
         && path() != LanePath::Off
-        && lanes::project_f64(robot, ctx, at, horizon, commands, out)
+        && lanes::project_f64(robot, ctx, at, horizon, commands, emit)
     {
         return;
     }
-    Serial.project(ctx, at, horizon, commands, out);
-}
-
-/// Bytes of a context's serialised form at most (8 SE(3) goals, the
-/// inference, the period and the weights take under 1 KB).
-const CONTEXT_BYTES: usize = 2048;
-
-/// The context's bits: the goals, the inference, the period and the
-/// weights (what a rollout reads besides its snapshot and command), into
-/// `buf`; `None` when they do not fit (then nothing is memoised).
-fn context_bytes<'b, R: Real, K: Kinematics<R>>(
-    ctx: &SelectionContext<'_, R, K>,
-    buf: &'b mut [u8; CONTEXT_BYTES],
-) -> Option<&'b [u8]> {
-    let whole = (ctx.goals, ctx.inference, ctx.dt, ctx.weights);
-    postcard::to_slice(&whole, buf).ok().map(|b| &*b)
+    Serial.project(ctx, at, horizon, commands, emit);
 }
 
 fn key<R: Real>(
