@@ -132,9 +132,14 @@ mod support;
 mod trig;
 mod vector;
 
-#[cfg(test)]
+// The kernels' and the projection's bit-for-bit tests sweep millions of
+// inputs and inline whole projections into each test: they run in release
+// (`cargo test --release -p intent-core --features lanes`, as `scripts/test`
+// does), where they take seconds; a debug build would take many minutes
+// and overflow a test thread's stack.
+#[cfg(all(test, not(debug_assertions)))]
 mod projection_tests;
-#[cfg(test)]
+#[cfg(all(test, not(debug_assertions)))]
 mod tests;
 
 pub use basic::{fabs, floor, fmax, fmin, sqrt};

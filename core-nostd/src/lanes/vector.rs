@@ -135,12 +135,15 @@ impl Vector for f64x4 {
     }
     #[inline(always)]
     fn lane(self, i: usize) -> f64 {
-        self.to_array()[i]
+        // Out of range reads 0 (callers index below `LANES`): no panic.
+        self.to_array().get(i).copied().unwrap_or(0.0)
     }
     #[inline(always)]
     fn with_lane(self, i: usize, x: f64) -> Self {
         let mut a = self.to_array();
-        a[i] = x;
+        if let Some(slot) = a.get_mut(i) {
+            *slot = x;
+        }
         f64x4::new(a)
     }
 }
@@ -287,11 +290,14 @@ impl<const N: usize> Vector for Lanes<N> {
     }
     #[inline(always)]
     fn lane(self, i: usize) -> f64 {
-        self.0[i]
+        // Out of range reads 0 (callers index below `LANES`): no panic.
+        self.0.get(i).copied().unwrap_or(0.0)
     }
     #[inline(always)]
     fn with_lane(mut self, i: usize, x: f64) -> Self {
-        self.0[i] = x;
+        if let Some(slot) = self.0.get_mut(i) {
+            *slot = x;
+        }
         self
     }
 }

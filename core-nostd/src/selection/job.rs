@@ -62,9 +62,9 @@ pub struct SelectionJob<R: Real, S: Copy> {
     group: usize,
     /// The rollout under way in the group.
     index: usize,
-    /// The one rollout under way: a rollout is its own unit of state (see
-    /// [`Rollout`]), so an evaluator of several at once would keep one per
-    /// lane here.
+    /// The one rollout under way in a sliced run (a whole run through
+    /// [`run_with`](Self::run_with) hands its rollouts to the projector
+    /// and keeps none).
     rollout: Rollout<R, S>,
     /// Each group's sum of values so far.
     totals: [R; MAX_MODES],

@@ -35,8 +35,8 @@ impl Horizon {
 ///
 /// A rollout depends only on its command, the snapshot it starts from and
 /// the read-only [`SelectionContext`]: no rollout reads another's state.
-/// That is what lets a later evaluator advance several rollouts at once,
-/// one per SIMD lane, with the same arithmetic per lane.
+/// That is what lets a [`Projector`](super::Projector) advance several
+/// rollouts at once, one per SIMD lane, with the same arithmetic per lane.
 #[derive(Debug, Clone, Copy)]
 pub struct Rollout<R: Real, S: Copy> {
     /// `u_h`, as the kinematics integrates it.

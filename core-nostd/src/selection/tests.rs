@@ -597,6 +597,24 @@ fn a_batched_selection_chooses_what_the_sliced_one_does() {
                 if first.is_none() {
                     assert_eq!(started.run_with(&ctx, &mut BackToFront), sliced);
                 }
+                // With mode [1] alone a candidate (SPEC §12): the other is
+                // neither projected nor chosen, either way.
+                let among = SelectionJob::new(scheme, p, state, 0, 9).among(0b01);
+                let mut sliced_among = among;
+                let one = loop {
+                    if let Some(c) = sliced_among.run(&ctx, 5) {
+                        break c;
+                    }
+                };
+                let mut batched_among = among;
+                let batched = batched_among.run_with(&ctx, &mut BackToFront);
+                // The masked mode scores NaN: compared as a class, by bits.
+                assert_eq!(batched.mode, one.mode, "{scheme}");
+                assert!(batched.scores[1].is_nan() && one.scores[1].is_nan());
+                let bits = |c: &ModeChoice<f64>| {
+                    c.scores.map(|x| if x.is_nan() { 0 } else { x.to_bits() })
+                };
+                assert_eq!(bits(&batched), bits(&one), "{scheme}");
             }
         }
         // The check has teeth: a projector that loses a rollout changes

@@ -14,7 +14,8 @@
 //! start from the same state, and ENT, KL, ADA and the stall-aware schemes
 //! project the same vertices), so their selections project the same
 //! rollouts. A rollout is a function of its command, the snapshot `(p, x)`,
-//! the horizon and the context (goals, inference, period, weights); the
+//! the horizon and the context (the space and its dimension count, the
+//! goals, the inference, the period and the weights); the
 //! memo keys on the exact bits of all of them, so a hit returns exactly
 //! the rollout a projection would. It is kept per thread (a trial's
 //! conditions run one after the other on one thread), emptied when the
@@ -39,13 +40,14 @@ use std::any::Any;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// Words of a memo key: `p` (at most [`MAX_GOALS`]), the pose (at most 12:
-/// SE(3)'s position and rotation matrix), the command and the horizon.
-const KEY_WORDS: usize = MAX_GOALS + 12 + MAX_DIMS + 1;
+/// Words of a memo key: the length of `p`, `p` (at most [`MAX_GOALS`]),
+/// the pose (at most 12: SE(3)'s position and rotation matrix), the
+/// command and the horizon.
+const KEY_WORDS: usize = 1 + MAX_GOALS + 12 + MAX_DIMS + 1;
 
 /// Entries a thread's memo holds before it is emptied (a trial of the
-/// default study needs a few thousand).
-const MEMO_CAPACITY: usize = 1 << 16;
+/// default study needs a few thousand; about 1 KB each).
+const MEMO_CAPACITY: usize = 1 << 14;
 
 /// A rollout's identity within one context: the bits of `p(t_a)`,
 /// `x_r(t_a)`, the command and the horizon.
@@ -173,7 +175,19 @@ impl<R: Real, S: Copy> Memo<R, S> {
     /// cannot be serialised (nothing is memoised then).
     fn enter<K: Kinematics<R>>(&mut self, ctx: &SelectionContext<'_, R, K>) -> bool {
         self.scratch.clear();
-        let whole = (ctx.goals, ctx.inference, ctx.dt, ctx.weights);
+        // Everything a rollout reads besides its snapshot and command: the
+        // model's space and the dimension count (which `Controller::new`
+        // ties to the goals', but a projector cannot assume), the goals and
+        // their count, the inference, the period and the weights.
+        let space = ctx.kinematics.space();
+        let whole = (
+            space,
+            ctx.modes.n_dims(),
+            ctx.goals,
+            ctx.inference,
+            ctx.dt,
+            ctx.weights,
+        );
         let Ok(bytes) = postcard::to_extend(&whole, std::mem::take(&mut self.scratch)) else {
             return false;
         };
@@ -212,21 +226,23 @@ fn key<R: Real>(
     horizon: Horizon,
 ) -> Key {
     let mut k = [0u64; KEY_WORDS];
-    let words = at
-        .p0
-        .probabilities()
-        .iter()
-        .copied()
-        .chain(pose_words(pose))
-        .map(Real::to_bits64)
+    let words = [at.p0.len() as u64].into_iter().chain(
+        at.p0
+            .probabilities()
+            .iter()
+            .copied()
+            .chain(pose_words(pose))
+            .map(Real::to_bits64),
+    );
+    let words = words
         .chain(u.iter().map(|x| x.to_bits64()))
         .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
     for (slot, w) in k.iter_mut().zip(words) {
         *slot = w;
     }
-    // One context has one goal count and one space, so every word has a
-    // fixed position within it: two keys are equal only when the
-    // rollouts' inputs are.
+    // The length of `p` comes first, and the context fixes the space (so
+    // the pose's word count): every word has a fixed position, and two
+    // keys are equal only when the rollouts' inputs are.
     k
 }
 
