@@ -26,7 +26,8 @@
 //! ## Lanes
 //!
 //! The rollouts the memo does not have are projected together, across the
-//! lanes of the widest vector unit this machine has ([`lanes`]).
+//! lanes of the widest vector unit this machine has (module `lanes`), as
+//! [`path`] reports.
 
 mod lanes;
 
