@@ -18,8 +18,9 @@ struct Cli {
     #[arg(long, global = true)]
     quiet: bool,
     /// Mode selection's projection on this machine: `auto` runs rollouts
-    /// across the widest SIMD lanes it has (AVX-512, AVX2, SSE2, detected at
-    /// run time), `off` one at a time; the results are identical.
+    /// across SIMD lanes (AVX2 where the processor has it, else SSE2,
+    /// detected at run time), `off` one at a time; the results are
+    /// identical.
     #[arg(long, global = true, value_enum, default_value_t = Simd::Auto)]
     simd: Simd,
     /// Whether a trial's conditions share projected rollouts; the results

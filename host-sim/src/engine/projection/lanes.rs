@@ -3,24 +3,38 @@
 //! The core's lane-wise projection ([`intent_core::lanes::project_point`])
 //! is generic over its lane type, and is compiled for the target features
 //! of the function it is inlined into. So this module has one function per
-//! instruction set, each compiled for it with `#[target_feature]` and each
-//! running the core's code with as many `f64` lanes as one register holds
-//! (8 with AVX-512, 4 with AVX2, 2 with SSE2, the x86-64 baseline). Which
-//! one runs is decided once, at run time, from what the processor reports:
-//! one build serves every x86-64. Every lane computes what the scalar code
+//! instruction set, each compiled for it with `#[target_feature]`: four
+//! lanes in one 256-bit register with AVX2, or in two SSE2 registers (the
+//! x86-64 baseline). Which one runs is decided once, at run time, from what
+//! the processor reports: one build serves every x86-64. There is no
+//! AVX-512 function: measured on an AVX-512 machine, eight lanes there were
+//! slower per rollout than four under AVX2 (R2, 4 rollouts: 1822 against
+//! 548 ns; R3, 6 rollouts: 940 against 630 ns, the core's
+//! `projection_bench`), and each function is one more compilation of the
+//! whole projection. Every lane computes what the scalar code
 //! computes, so the path never changes a result (`--simd off` checks it).
+//!
+//! Without the crate's `simd` feature (on by default) none of the
+//! lane-wise code is compiled and [`path`] is always [`LanePath::Off`]:
+//! builds that do not need the speed (the fuzz targets) skip the cost of
+//! compiling the projection three times over.
 //!
 //! The core is generic over its precision and model; the lane-wise code is
 //! written for `f64` point robots, the studies' case. [`project_f64`]
 //! recognises that case by the types themselves (the precision is `f64`
 //! exactly when the period's type is) and otherwise declines.
 
+#[cfg(feature = "simd")]
 use intent_core::lanes::{Lanes, f64x4, project_point};
-use intent_core::selection::{BATCH, Emit, Horizon, Rollout, SelectionContext, Snapshot};
+#[cfg(feature = "simd")]
+use intent_core::selection::{BATCH, Rollout};
+use intent_core::selection::{Emit, Horizon, SelectionContext, Snapshot};
+#[cfg(feature = "simd")]
 use intent_core::{
-    Command, GoalDistribution, GoalSet, Inference, Kinematics, MAX_DIMS, MAX_GOALS, PointRobot,
-    Pose, Real, SelectionParams,
+    Command, GoalDistribution, GoalSet, Inference, MAX_DIMS, MAX_GOALS, Pose, SelectionParams,
 };
+use intent_core::{Kinematics, PointRobot, Real};
+#[cfg(feature = "simd")]
 use std::any::Any;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,34 +47,32 @@ pub enum LanePath {
     /// Four lanes in two SSE2 registers (every x86-64; or the target's
     /// baseline elsewhere).
     Baseline,
-    /// Four lanes, 256-bit AVX2.
+    /// Four lanes, 256-bit AVX2 (also on AVX-512 machines: see the module
+    /// documentation).
     Avx2,
-    /// Eight lanes, 512-bit AVX-512.
-    Avx512,
 }
 
 impl LanePath {
     /// For reports: the instruction set and lane count.
     pub fn describe(self) -> &'static str {
         match self {
-            Self::Off => "scalar (--simd off)",
+            Self::Off if cfg!(feature = "simd") => "scalar (--simd off)",
+            Self::Off => "scalar (built without the simd feature)",
             Self::Baseline => "SSE2, 4 lanes in 2 registers",
             Self::Avx2 => "AVX2, 4 lanes",
-            Self::Avx512 => "AVX-512, 8 lanes",
         }
     }
 
     fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(not(feature = "simd"))]
+        return Self::Off;
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         {
-            let avx2 = std::arch::is_x86_feature_detected!("avx2");
-            if avx2 && std::arch::is_x86_feature_detected!("avx512f") {
-                return Self::Avx512;
-            }
-            if avx2 {
+            if std::arch::is_x86_feature_detected!("avx2") {
                 return Self::Avx2;
             }
         }
+        #[cfg(feature = "simd")]
         Self::Baseline
     }
 }
@@ -86,6 +98,7 @@ pub fn path() -> LanePath {
 /// Projects the batch across lanes when the context is an `f64` point
 /// robot's, handing each rollout to `emit`; false, with nothing emitted,
 /// otherwise (or when the core has no lane-wise form of the context).
+#[cfg(feature = "simd")]
 pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     robot: PointRobot,
     ctx: &SelectionContext<'_, R, K>,
@@ -134,11 +147,25 @@ pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     run_lanes(&ctx64, p0, x0, horizon, &u64s[..n], &mut back)
 }
 
+/// Without the `simd` feature there is no lane-wise code: declines.
+#[cfg(not(feature = "simd"))]
+pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
+    _robot: PointRobot,
+    _ctx: &SelectionContext<'_, R, K>,
+    _at: &Snapshot<'_, R, K::State>,
+    _horizon: Horizon,
+    _commands: &[intent_core::Command<R>],
+    _emit: &mut Emit<'_, R, K::State>,
+) -> bool {
+    false
+}
+
 /// The lane-wise projection on this process's [`path`]. The calls into the
 /// functions compiled for wider units are this crate's only `unsafe`
 /// operations besides the process reaper's: calling a `#[target_feature]`
 /// function on a processor without the feature is undefined, and `path` is
 /// what rules that out.
+#[cfg(feature = "simd")]
 #[allow(unsafe_code)]
 fn run_lanes(
     ctx64: &SelectionContext<'_, f64, PointRobot>,
@@ -148,7 +175,6 @@ fn run_lanes(
     us: &[Command<f64>],
     emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
-    let n = us.len();
     match path() {
         LanePath::Off => false,
         LanePath::Baseline => project_point::<f64x4>(ctx64, p0, x0, horizon, us, emit),
@@ -157,22 +183,13 @@ fn run_lanes(
         // AVX2 (`is_x86_feature_detected!`), which is all this function's
         // target feature requires.
         LanePath::Avx2 => unsafe { avx2(ctx64, p0, x0, horizon, us, emit) },
-        // Four rollouts or fewer (R2's ENT and KL) would leave half of
-        // eight lanes padding: four AVX2 lanes do them in one pass.
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `path` returns `Avx512` only when the processor reports
-        // both AVX-512F and AVX2.
-        LanePath::Avx512 if n <= 4 => unsafe { avx2(ctx64, p0, x0, horizon, us, emit) },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above.
-        LanePath::Avx512 => unsafe { avx512(ctx64, p0, x0, horizon, us, emit) },
         #[cfg(not(target_arch = "x86_64"))]
         _ => project_point::<f64x4>(ctx64, p0, x0, horizon, us, emit),
     }
 }
 
 /// [`project_point`] with four lanes, compiled for AVX2 (256-bit).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
 fn avx2(
     ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -183,18 +200,4 @@ fn avx2(
     emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
     project_point::<Lanes<4>>(ctx, p0, x0, horizon, commands, emit)
-}
-
-/// [`project_point`] with eight lanes, compiled for AVX-512F (512-bit).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn avx512(
-    ctx: &SelectionContext<'_, f64, PointRobot>,
-    p0: &GoalDistribution<f64>,
-    x0: &Pose<f64>,
-    horizon: Horizon,
-    commands: &[Command<f64>],
-    emit: &mut Emit<'_, f64, Pose<f64>>,
-) -> bool {
-    project_point::<Lanes<8>>(ctx, p0, x0, horizon, commands, emit)
 }
