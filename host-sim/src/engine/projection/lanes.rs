@@ -16,8 +16,9 @@
 //!
 //! Without the crate's `simd` feature (on by default) none of the
 //! lane-wise code is compiled and [`path`] is always [`LanePath::Off`]:
-//! builds that do not need the speed (the fuzz targets) skip the cost of
-//! compiling the projection three times over.
+//! builds that do not need the speed (the fuzz targets, and the Python
+//! wheel unless asked) skip the cost of compiling the projection once per
+//! path.
 //!
 //! The core is generic over its precision and model; the lane-wise code is
 //! written for `f64` point robots, the studies' case. [`project_f64`]
