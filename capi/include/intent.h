@@ -133,7 +133,7 @@ typedef enum intent_status {
   INTENT_STATUS_CONFIG_SELECTION_BAD_HORIZON = 24,
   /**
    * Build: `heuristic_weight` or `tie_tolerance` outside `[0, 1]`, or
-   * `adaptive_confidence` negative.
+   * `adaptive_confidence`, `settle_steps` or `release_steps` negative.
    */
   INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE = 25,
   /**
@@ -633,6 +633,16 @@ typedef struct intent_selection {
    * dimension, the schemes `<S>-S`); 0: the paper's (default).
    */
   uint8_t stall_aware;
+  /**
+   * Stall-aware: a window's commands on a dimension that net at most this
+   * many user steps are a small displacement (default 1).
+   */
+  float settle_steps;
+  /**
+   * Stall-aware: a settled dimension is released once the robot moved
+   * more than this many user steps along it (default 2).
+   */
+  float release_steps;
 } intent_selection;
 
 /**
@@ -1068,6 +1078,16 @@ typedef struct intent64_selection {
    * dimension, the schemes `<S>-S`); 0: the paper's (default).
    */
   uint8_t stall_aware;
+  /**
+   * Stall-aware: a window's commands on a dimension that net at most this
+   * many user steps are a small displacement (default 1).
+   */
+  double settle_steps;
+  /**
+   * Stall-aware: a settled dimension is released once the robot moved
+   * more than this many user steps along it (default 2).
+   */
+  double release_steps;
 } intent64_selection;
 
 /**

@@ -28,7 +28,7 @@ pub struct IntentController {
 
 /// The layout version; part of the magic, so memory written by another
 /// version of this library is not mistaken for a controller.
-const LAYOUT_VERSION: u32 = 1;
+const LAYOUT_VERSION: u32 = 2;
 
 /// A precision's tag in the magic word.
 pub trait Precision: Real {

@@ -221,6 +221,12 @@ pub struct IntentSelection<R> {
     /// 1: stall-aware selection (score only the modes with an unsettled
     /// dimension, the schemes `<S>-S`); 0: the paper's (default).
     pub stall_aware: u8,
+    /// Stall-aware: a window's commands on a dimension that net at most this
+    /// many user steps are a small displacement (default 1).
+    pub settle_steps: R,
+    /// Stall-aware: a settled dimension is released once the robot moved
+    /// more than this many user steps along it (default 2).
+    pub release_steps: R,
 }
 
 /// Everything a controller is configured with. `intent_config_default()`
@@ -565,6 +571,8 @@ impl<R: Real> IntentSelection<R> {
             adaptive_metric: metric_of(self.adaptive_metric)?,
             adaptive_confidence: self.adaptive_confidence,
             stall_aware: flag(self.stall_aware)?,
+            settle_steps: self.settle_steps,
+            release_steps: self.release_steps,
         })
     }
 
@@ -601,6 +609,8 @@ impl<R: Real> IntentSelection<R> {
             adaptive_metric: metric_value(s.adaptive_metric),
             adaptive_confidence: s.adaptive_confidence,
             stall_aware: u8::from(s.stall_aware),
+            settle_steps: s.settle_steps,
+            release_steps: s.release_steps,
         }
     }
 }

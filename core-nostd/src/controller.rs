@@ -284,7 +284,11 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
             weights: (config.rotation_length != R::one())
                 .then(|| dimension_weights(space, config.rotation_length)),
             job: None,
-            settle: SettleFilter::new(config.user_limit),
+            settle: SettleFilter::with_thresholds(
+                config.user_limit,
+                config.selection.settle_steps,
+                config.selection.release_steps,
+            ),
         })
     }
 

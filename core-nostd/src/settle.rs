@@ -11,7 +11,8 @@
 //!
 //! * **Oscillation**: among the window's non-zero commands on `k` (at least
 //!   two), the last two reverse sign, or the commands change sign and net at
-//!   most one step (`|sum u_k| <= v`). Settled at once.
+//!   most one step (`|sum u_k| <= s v`, `s = 1` step by default). Settled at
+//!   once.
 //! * **A small net displacement without a reversal**: settles only when the
 //!   previous window also showed evidence of settling (a user crawling in one
 //!   direction is not done).
@@ -22,7 +23,7 @@
 //!   of the mode moves is deliberate, and `r = 2` suffices.
 //! * **Release**: a settled dimension is unsettled when the robot's blended
 //!   motion along it since it settled exceeds two steps (`|sum u_f,k| >
-//!   2 v`): the goal has moved away along it.
+//!   d v`, `d = 2` steps by default): the goal has moved away along it.
 //! * **A mode button** ([`SettleFilter::switch_away`]) settles every
 //!   dimension of the mode being left.
 //!
@@ -110,8 +111,11 @@ impl<R: Real> Dimension<R> {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
 pub struct SettleFilter<R: Real> {
-    /// One step of the user's command: the interface's limit `v`.
-    step: R,
+    /// The settle threshold `s v`: one step of the user's command (the
+    /// interface's limit `v`) by default.
+    small: R,
+    /// The release distance `d v`: two steps by default.
+    release: R,
     dims: [Dimension<R>; MAX_DIMS],
     /// Bit `k`: dimension `k` is settled.
     settled: u8,
@@ -122,10 +126,20 @@ pub struct SettleFilter<R: Real> {
 
 impl<R: Real> SettleFilter<R> {
     /// A filter for a user whose commands are at most `step` per dimension
-    /// (the controller's `user_limit`); nothing settled.
+    /// (the controller's `user_limit`), with SPEC §12's thresholds (settle
+    /// within one step, release beyond two); nothing settled.
     pub fn new(step: R) -> Self {
+        Self::with_thresholds(step, R::one(), R::lit(2.0))
+    }
+
+    /// As [`new`](Self::new) with the settle threshold and the release
+    /// distance in steps (`SelectionParams::settle_steps`, `release_steps`).
+    /// The defaults 1 and 2 give `new`'s limits bit for bit: `v * 1 = v` and
+    /// `v * 2 = v + v` are exact.
+    pub fn with_thresholds(step: R, settle_steps: R, release_steps: R) -> Self {
         Self {
-            step,
+            small: step * settle_steps,
+            release: step * release_steps,
             dims: [Dimension::new(); MAX_DIMS],
             settled: 0,
             ticks: 0,
@@ -148,12 +162,11 @@ impl<R: Real> SettleFilter<R> {
             self.idle = self.idle.saturating_add(1);
         }
         let moving = mode.dims().filter(|&k| u[k] != zero).count();
-        let two_steps = self.step + self.step;
         for (k, d) in self.dims.iter_mut().enumerate() {
             let bit = 1u8 << k;
             if self.settled & bit != 0 {
                 d.since_settled += u_f[k];
-                if d.since_settled.r_abs() > two_steps {
+                if d.since_settled.r_abs() > self.release {
                     self.settled &= !bit;
                     d.since_settled = zero;
                 }
@@ -214,7 +227,7 @@ impl<R: Real> SettleFilter<R> {
                 continue;
             };
             let bit = 1u8 << k;
-            let small = d.moves >= 2 && d.sum.r_abs() <= self.step;
+            let small = d.moves >= 2 && d.sum.r_abs() <= self.small;
             let reversal = d.moves >= 2 && (d.last[0] > zero) != (d.last[1] > zero);
             let oscillation = reversal || (small && d.flipped);
             let zeros = d.longest_deliberate >= 2 || self.zeros_settle(d.longest_zeros);
@@ -405,6 +418,43 @@ mod tests {
             let u_f = cmd(&[0.15, V]);
             f.observe(single(1), &u, &u_f);
             assert_eq!(f.settled() & 1, u8::from(i < 2), "tick {i}");
+        }
+    }
+
+    #[test]
+    fn the_thresholds_scale_with_their_steps() {
+        // Settle threshold 0.25 steps = 0.05: +0.03, +0.03 in each of two
+        // windows net 0.06 > 0.05, so they are no crawl.
+        let mut f = SettleFilter::with_thresholds(V, 0.25, 2.0);
+        window(&mut f, &[0.03, 0.03]);
+        window(&mut f, &[0.03, 0.03]);
+        assert_eq!(f.settled(), 0);
+        // The same crawl at the default threshold (0.06 <= 0.2) settles on
+        // the second window, as in `a_crawl_settles_only_on_the_second_window`.
+        let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0);
+        window(&mut f, &[0.03, 0.03]);
+        window(&mut f, &[0.03, 0.03]);
+        assert_eq!(f.settled(), 0b01);
+        // Release distance 1 step = 0.2: 0.15 keeps the dimension settled,
+        // 0.15 + 0.15 = 0.3 > 0.2 releases it on the second tick.
+        let mut f = SettleFilter::with_thresholds(V, 1.0, 1.0);
+        window(&mut f, &[V, -V]);
+        for i in 0..2 {
+            let u_f = cmd(&[0.15, V]);
+            f.observe(single(1), &cmd(&[0.0, V]), &u_f);
+            assert_eq!(f.settled() & 1, u8::from(i < 1), "tick {i}");
+        }
+    }
+
+    #[test]
+    fn the_default_thresholds_are_new_bit_for_bit() {
+        for step in [0.2, 0.15, 1.0 / 3.0, f64::MIN_POSITIVE, 1e300] {
+            assert_eq!(
+                SettleFilter::with_thresholds(step, 1.0, 2.0),
+                SettleFilter::new(step)
+            );
+            let f = SettleFilter::new(step);
+            assert_eq!((f.small, f.release), (step, step + step));
         }
     }
 

@@ -153,6 +153,9 @@ impl<'a> Input<'a> {
         pick(5, &mut c.selection.tie_tolerance, self);
         pick(6, &mut c.selection.adaptive_confidence, self);
         pick(7, &mut c.autonomy.speed_cap, self);
+        pick(11, &mut c.selection.settle_steps, self);
+        pick(12, &mut c.selection.release_steps, self);
+        c.selection.stall_aware = flags & (1 << 13) != 0;
         c.select_every = u16::from(self.u8() % 12);
         c.selection_budget = u32::from(self.u8() % 64);
         c.selection.horizon_steps = 1 + u16::from(self.u8() % 12);

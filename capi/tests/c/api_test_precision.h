@@ -243,6 +243,9 @@ static const char *F(config_difference)(const struct N(config) *a, const struct 
     SAMEI(selection.sampled_horizon_steps)
     SAMEI(selection.adaptive_metric)
     SAMEF(selection.adaptive_confidence)
+    SAMEI(selection.stall_aware)
+    SAMEF(selection.settle_steps)
+    SAMEF(selection.release_steps)
     SAMEI(select_every)
     SAMEI(selection_budget)
     SAMEI(repellers)
@@ -412,6 +415,13 @@ static const char *F(config_case)(int i, struct N(config) *c, enum intent_status
         CASE(53, c->selection.projection = 2, INTENT_STATUS_BAD_ENUM)
         CASE(54, c->selection.adaptive_metric = 3, INTENT_STATUS_BAD_ENUM)
         CASE(55, c->repellers = 2, INTENT_STATUS_BAD_ENUM)
+        /* the settled-dimension filter's thresholds (SPEC §12) */
+        CASE(56, c->selection.settle_steps = nan, INTENT_STATUS_CONFIG_SELECTION_NON_FINITE)
+        CASE(57, c->selection.release_steps = inf, INTENT_STATUS_CONFIG_SELECTION_NON_FINITE)
+        CASE(58, c->selection.settle_steps = (REAL)-1,
+             INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE)
+        CASE(59, c->selection.release_steps = (REAL)-0.5,
+             INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE)
     }
 #undef CASE
     return NULL;
@@ -437,7 +447,7 @@ static void F(test_config_validation)(void)
         REJECT(want, N(init_start)(F(ctrl)(), N(controller_size)(), &s));
     }
     set_context(NULL);
-    check(i == 56, "%s: all 56 configuration cases ran (ran %d)", PREC, i);
+    check(i == 60, "%s: all 60 configuration cases ran (ran %d)", PREC, i);
 }
 
 /* --------------------------------------------------------------- build */
@@ -1468,6 +1478,9 @@ static void F(test_config_default)(void)
     EQ(selection.sampled_horizon_steps, 40);
     EQ(selection.adaptive_metric, INTENT_METRIC_KL);
     EQ(selection.adaptive_confidence, (REAL)1.2);
+    EQ(selection.stall_aware, 0);
+    EQ(selection.settle_steps, (REAL)1);
+    EQ(selection.release_steps, (REAL)2);
     EQ(select_every, 4);
     EQ(selection_budget, 0);
     EQ(repellers, 0);

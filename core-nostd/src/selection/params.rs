@@ -17,7 +17,8 @@ pub enum SelectionError {
     /// Horizons need `1 <= horizon_steps <= heuristic_long_steps <= 1000`.
     BadHorizon,
     /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`, and
-    /// `adaptive_confidence` must not be negative.
+    /// `adaptive_confidence`, `settle_steps` and `release_steps` must not be
+    /// negative.
     OutOfRange,
     /// The sampled-user projection needs `kappa > 0`, 1..=16 samples per
     /// goal and 1..=1000 steps.
@@ -31,7 +32,7 @@ impl fmt::Display for SelectionError {
             Self::BadSpeed => "the projection speed v_lim must be positive",
             Self::BadHorizon => "horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000",
             Self::OutOfRange => {
-                "heuristic_weight and tie_tolerance must lie in [0, 1], adaptive_confidence >= 0"
+                "heuristic_weight and tie_tolerance must lie in [0, 1]; adaptive_confidence, settle_steps, release_steps >= 0"
             }
             Self::BadSampling => {
                 "the sampled-user projection needs kappa > 0, 1..=16 samples per goal and 1..=1000 steps"
@@ -76,11 +77,30 @@ pub struct SelectionParams<R: Real> {
     /// commands). Off in the paper's schemes.
     #[serde(default)]
     pub stall_aware: bool,
+    /// The filter's settle threshold in user steps: a window's non-zero
+    /// commands on a dimension that net at most `settle_steps * v` are a
+    /// small displacement (SPEC §12: 1).
+    #[serde(default = "one")]
+    pub settle_steps: R,
+    /// The filter's release distance in user steps: a settled dimension is
+    /// unsettled once the robot's blended motion along it exceeds
+    /// `release_steps * v` (SPEC §12: 2).
+    #[serde(default = "two")]
+    pub release_steps: R,
+}
+
+fn one<R: Real>() -> R {
+    R::one()
+}
+
+fn two<R: Real>() -> R {
+    R::lit(2.0)
 }
 
 impl<R: Real> SelectionParams<R> {
     /// The paper's values: `v_lim = 0.2`, 1 s and 2 s horizons at 0.1 s,
-    /// `w = 0.5`, tolerance `1e-3`, raw greedy pull.
+    /// `w = 0.5`, tolerance `1e-3`, raw greedy pull; stall-aware selection
+    /// off, with SPEC §12's thresholds (1 and 2 steps) for when it is on.
     pub fn paper() -> Self {
         Self {
             v_lim: R::lit(0.2),
@@ -93,6 +113,8 @@ impl<R: Real> SelectionParams<R> {
             adaptive_metric: InformationMetric::Kl,
             adaptive_confidence: R::lit(1.2),
             stall_aware: false,
+            settle_steps: R::one(),
+            release_steps: R::lit(2.0),
         }
     }
 
@@ -103,6 +125,8 @@ impl<R: Real> SelectionParams<R> {
             self.heuristic_weight,
             self.tie_tolerance,
             self.adaptive_confidence,
+            self.settle_steps,
+            self.release_steps,
         ] {
             if !x.r_is_finite() {
                 return Err(SelectionError::NonFinite);
@@ -121,7 +145,10 @@ impl<R: Real> SelectionParams<R> {
         if !(unit(self.heuristic_weight) && unit(self.tie_tolerance)) {
             return Err(SelectionError::OutOfRange);
         }
-        if self.adaptive_confidence < R::zero() {
+        if self.adaptive_confidence < R::zero()
+            || self.settle_steps < R::zero()
+            || self.release_steps < R::zero()
+        {
             return Err(SelectionError::OutOfRange);
         }
         if let ProjectionCommands::SampledUser {
@@ -138,5 +165,31 @@ impl<R: Real> SelectionParams<R> {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_filter_thresholds_are_checked() {
+        // SPEC §12's thresholds by default: settle within one step, release
+        // beyond two.
+        let paper = SelectionParams::<f64>::paper();
+        assert_eq!((paper.settle_steps, paper.release_steps), (1.0, 2.0));
+        let with = |settle: f64, release: f64| {
+            let mut p = paper;
+            p.settle_steps = settle;
+            p.release_steps = release;
+            p.validate()
+        };
+        // Zero is a strict filter (a small displacement must net exactly
+        // zero, any motion releases), not an error.
+        assert_eq!(with(0.0, 0.0), Ok(()));
+        assert_eq!(with(f64::NAN, 2.0), Err(SelectionError::NonFinite));
+        assert_eq!(with(1.0, f64::INFINITY), Err(SelectionError::NonFinite));
+        assert_eq!(with(-0.5, 2.0), Err(SelectionError::OutOfRange));
+        assert_eq!(with(1.0, -1.0), Err(SelectionError::OutOfRange));
     }
 }

@@ -114,7 +114,7 @@ impl<'a> Settings<'a> {
     }
 }
 
-/// The report's sensitivity grid as a study declares it: configuration
+/// One of the report's sensitivity grids as a study declares it: configuration
 /// keys (dotted paths, as the study's configuration prints them) and their
 /// values, which the sweep runs as a grid over the study's configuration
 /// (same seed, fewer trials), one variant per cell.
@@ -172,9 +172,10 @@ pub trait Study: Sync {
     fn run(&self, trial: &Self::Trial, condition: Condition, record: bool) -> Result<Outcome>;
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
-    /// The report's sensitivity grid: a small sweep over this study's own
-    /// configuration (`None`: no sensitivity section).
-    fn sensitivity(&self) -> Option<SensitivityGrid>;
+    /// The report's sensitivity grids: small sweeps over this study's own
+    /// configuration, one factor each, reported in this order (none: no
+    /// sensitivity section).
+    fn sensitivity(&self) -> Vec<SensitivityGrid>;
     /// The full configuration, for `summary.json`.
     fn config_json(&self) -> serde_json::Value {
         serde_json::to_value(self.config()).unwrap_or_default()

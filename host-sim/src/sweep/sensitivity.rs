@@ -1,9 +1,9 @@
-//! A study report's sensitivity section as a sweep: the small grid a study
-//! declares ([`Study::sensitivity`]) over its own configuration, run
+//! A study report's sensitivity section as sweeps: the small grids a study
+//! declares ([`Study::sensitivity`]) over its own configuration, each run
 //! through the same grid, runner and per-cell statistics as any sweep.
 
-use crate::engine::Study;
 use crate::engine::catalog::Condition;
+use crate::engine::{SensitivityGrid, Study};
 use crate::render::report::Sensitivity;
 use crate::sweep::grid::{Factor, Grid, insert, level_text};
 use crate::sweep::run::{run_units, studies};
@@ -11,13 +11,19 @@ use crate::sweep::study::SweepStudy;
 use crate::sweep::{analyse_cells, records_by_cell};
 use anyhow::{Result, anyhow, bail};
 
-/// The grid of `study`'s sensitivity section, when it declares one: its
-/// configuration as the base of every cell, the declared keys over it, its
-/// seed and groups, the declared trials and factors.
-pub fn sensitivity_grid<S: SweepStudy>(study: &S) -> Result<Option<Grid>> {
-    let Some(spec) = study.sensitivity() else {
-        return Ok(None);
-    };
+/// The grids of `study`'s sensitivity section, in the order it declares
+/// them: each with its configuration as the base of every cell, the
+/// declared keys over it, its seed and groups, the declared trials and
+/// factors.
+pub fn sensitivity_grids<S: SweepStudy>(study: &S) -> Result<Vec<Grid>> {
+    study
+        .sensitivity()
+        .iter()
+        .map(|spec| sensitivity_grid(study, spec))
+        .collect()
+}
+
+fn sensitivity_grid<S: SweepStudy>(study: &S, spec: &SensitivityGrid) -> Result<Grid> {
     let config = study.config();
     let mut base = toml::Table::try_from(config).map_err(|e| anyhow!("{e}"))?;
     for (key, value) in &spec.set {
@@ -62,7 +68,7 @@ pub fn sensitivity_grid<S: SweepStudy>(study: &S) -> Result<Option<Grid>> {
             );
         }
     }
-    Ok(Some(grid))
+    Ok(grid)
 }
 
 /// A cell's label: each factor's last key segment and its level
@@ -83,22 +89,29 @@ fn label(grid: &Grid, cell: usize) -> String {
         .join(", ")
 }
 
-/// Runs `study`'s sensitivity grid (every unit, on the current pool) and
-/// analyses each cell, in cell order; empty when it declares none.
+/// Runs `study`'s sensitivity grids (every unit, on the current pool) and
+/// analyses each cell, grid by grid in cell order; empty when it declares
+/// none.
 pub fn sensitivity<S: SweepStudy>(study: &S) -> Result<Vec<Sensitivity>> {
-    let Some(grid) = sensitivity_grid(study)? else {
-        return Ok(Vec::new());
-    };
-    let records = run_units::<S>(&grid, 0..grid.units(), true)?;
+    let mut out = Vec::new();
+    for grid in sensitivity_grids(study)? {
+        out.extend(run_grid::<S>(&grid)?);
+    }
+    Ok(out)
+}
+
+/// One grid's cells, run and analysed.
+fn run_grid<S: SweepStudy>(grid: &Grid) -> Result<Vec<Sensitivity>> {
+    let records = run_units::<S>(grid, 0..grid.units(), true)?;
     let conditions: Vec<Vec<Condition>> =
-        studies::<S>(&grid)?.iter().map(Study::conditions).collect();
-    let by_cell = records_by_cell(&grid, &records);
+        studies::<S>(grid)?.iter().map(Study::conditions).collect();
+    let by_cell = records_by_cell(grid, &records);
     let cell_stats = analyse_cells(&grid.groups(), &by_cell, &conditions)?;
     Ok(conditions
         .into_iter()
         .enumerate()
         .map(|(cell, conditions)| Sensitivity {
-            label: label(&grid, cell),
+            label: label(grid, cell),
             trials: grid.trials,
             conditions,
             stats: cell_stats
@@ -122,13 +135,18 @@ mod tests {
     use intent_core::SelectionScheme;
 
     /// The point-robot study's variants as a study spelt them out by hand:
-    /// GRD and ADA only, no control, at most 500 trials, one threshold.
-    fn point_variant(c: &StudyConfig, t: f64) -> StudyConfig {
+    /// GRD (and ADA when `ada`) with GRD-S and ADA-S, no control, at most
+    /// 500 trials, one parameter changed.
+    fn point_variant(c: &StudyConfig, ada: bool, set: impl Fn(&mut StudyConfig)) -> StudyConfig {
         let mut v = c.clone();
         v.trials = v.trials.min(500);
-        v.schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
+        v.schemes = vec![SelectionScheme::Greedy];
+        if ada {
+            v.schemes.push(SelectionScheme::Adaptive);
+        }
+        v.stall_aware_schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
         v.no_assistance_control = false;
-        v.controller.selection.adaptive_confidence = t;
+        set(&mut v);
         v
     }
 
@@ -138,28 +156,60 @@ mod tests {
         c.trials = 800;
         c.spaces = vec![SpaceName::Se2];
         c.no_assistance_control = true;
+        // A configuration without stall-aware conditions still gets them in
+        // the filter's rows, which are about them.
+        c.stall_aware_schemes = Vec::new();
         let point = PointStudy::new(c.clone());
-        let grid = sensitivity_grid(&point).unwrap().unwrap();
-        assert_eq!(grid.cells(), 3);
+        let grids = sensitivity_grids(&point).unwrap();
+        assert_eq!(grids.len(), 3);
+        assert!(grids.iter().all(|g| g.cells() == 3));
         for (cell, t) in [1.1, 1.2, 1.4].into_iter().enumerate() {
-            assert_eq!(
-                grid.config::<PointStudy>(cell).unwrap(),
-                point_variant(&c, t)
-            );
-            assert_eq!(label(&grid, cell), format!("adaptive_confidence = {t}"));
+            let want = point_variant(&c, true, |v| v.controller.selection.adaptive_confidence = t);
+            assert_eq!(grids[0].config::<PointStudy>(cell).unwrap(), want);
+            assert_eq!(label(&grids[0], cell), format!("adaptive_confidence = {t}"));
+        }
+        for (cell, s) in [0.5, 1.0, 2.0].into_iter().enumerate() {
+            let want = point_variant(&c, false, |v| v.controller.selection.settle_steps = s);
+            assert_eq!(grids[1].config::<PointStudy>(cell).unwrap(), want);
+            assert_eq!(label(&grids[1], cell), format!("settle_steps = {s}"));
+        }
+        for (cell, d) in [1.0, 2.0, 4.0].into_iter().enumerate() {
+            let want = point_variant(&c, false, |v| v.controller.selection.release_steps = d);
+            assert_eq!(grids[2].config::<PointStudy>(cell).unwrap(), want);
+            assert_eq!(label(&grids[2], cell), format!("release_steps = {d}"));
         }
         let arm = ArmStudy::mico(ArmConfig::default());
-        let grid = sensitivity_grid(&arm).unwrap().unwrap();
+        let grids = sensitivity_grids(&arm).unwrap();
+        assert_eq!(grids.len(), 3);
         for (cell, l) in [0.1, 0.2, 1.0].into_iter().enumerate() {
             let want = ArmConfig {
                 trials: 200,
                 rotation_length: l,
                 ..ArmConfig::default()
             };
-            assert_eq!(grid.config::<ArmStudy>(cell).unwrap(), want);
-            assert_eq!(label(&grid, cell), format!("rotation_length = {l}"));
+            assert_eq!(grids[0].config::<ArmStudy>(cell).unwrap(), want);
+            assert_eq!(label(&grids[0], cell), format!("rotation_length = {l}"));
         }
-        assert_eq!(label(&grid, 2), "rotation_length = 1");
+        assert_eq!(label(&grids[0], 2), "rotation_length = 1");
+        let filter = |set: &dyn Fn(&mut ArmConfig)| {
+            let mut want = ArmConfig {
+                trials: 200,
+                schemes: vec![SelectionScheme::Greedy],
+                stall_aware_schemes: vec![SelectionScheme::Greedy, SelectionScheme::Adaptive],
+                no_assistance_control: false,
+                ..ArmConfig::default()
+            };
+            set(&mut want);
+            want
+        };
+        for (cell, s) in [0.5, 1.0, 2.0].into_iter().enumerate() {
+            let want = filter(&|w| w.selection.settle_steps = s);
+            assert_eq!(grids[1].config::<ArmStudy>(cell).unwrap(), want);
+        }
+        for (cell, d) in [1.0, 2.0, 4.0].into_iter().enumerate() {
+            let want = filter(&|w| w.selection.release_steps = d);
+            assert_eq!(grids[2].config::<ArmStudy>(cell).unwrap(), want);
+        }
     }
 
     #[test]
@@ -168,9 +218,21 @@ mod tests {
         c.trials = 5;
         c.spaces = vec![SpaceName::R2, SpaceName::Se3];
         let got = sensitivity(&PointStudy::new(c.clone())).unwrap();
-        assert_eq!(got.len(), 3);
-        for (v, t) in got.iter().zip([1.1, 1.2, 1.4]) {
-            let study = PointStudy::new(point_variant(&c, t));
+        assert_eq!(got.len(), 9);
+        type Set = fn(&mut StudyConfig);
+        let variants: [(bool, Set); 9] = [
+            (true, |v| v.controller.selection.adaptive_confidence = 1.1),
+            (true, |v| v.controller.selection.adaptive_confidence = 1.2),
+            (true, |v| v.controller.selection.adaptive_confidence = 1.4),
+            (false, |v| v.controller.selection.settle_steps = 0.5),
+            (false, |v| v.controller.selection.settle_steps = 1.0),
+            (false, |v| v.controller.selection.settle_steps = 2.0),
+            (false, |v| v.controller.selection.release_steps = 1.0),
+            (false, |v| v.controller.selection.release_steps = 2.0),
+            (false, |v| v.controller.selection.release_steps = 4.0),
+        ];
+        for (v, (ada, set)) in got.iter().zip(variants) {
+            let study = PointStudy::new(point_variant(&c, ada, set));
             let records = run_study(&study, true).unwrap();
             let stats = analyse(&records, &study.groups(), &study.conditions()).unwrap();
             assert_eq!(v.trials, 5);

@@ -221,13 +221,35 @@ impl Study for ArmStudy {
         )
     }
 
-    fn sensitivity(&self) -> Option<SensitivityGrid> {
-        // The rotational weight, every condition.
-        Some(SensitivityGrid {
-            trials: self.config.trials.min(SENSITIVITY_TRIALS),
-            set: Vec::new(),
-            factors: vec![("rotation_length", vec![0.1.into(), 0.2.into(), 1.0.into()])],
-        })
+    fn sensitivity(&self) -> Vec<SensitivityGrid> {
+        let trials = self.config.trials.min(SENSITIVITY_TRIALS);
+        let names = |s: &[SelectionScheme]| {
+            toml::Value::try_from(s).unwrap_or(toml::Value::Array(Vec::new()))
+        };
+        // The settled-dimension filter's thresholds (SPEC §12, in user
+        // steps): GRD-S and ADA-S beside GRD.
+        let settle = |key: &'static str, levels: [f64; 3]| SensitivityGrid {
+            trials,
+            set: vec![
+                ("schemes", names(&[SelectionScheme::Greedy])),
+                (
+                    "stall_aware_schemes",
+                    names(&[SelectionScheme::Greedy, SelectionScheme::Adaptive]),
+                ),
+                ("no_assistance_control", false.into()),
+            ],
+            factors: vec![(key, levels.iter().map(|&x| x.into()).collect())],
+        };
+        vec![
+            // The rotational weight, every condition.
+            SensitivityGrid {
+                trials,
+                set: Vec::new(),
+                factors: vec![("rotation_length", vec![0.1.into(), 0.2.into(), 1.0.into()])],
+            },
+            settle("selection.settle_steps", [0.5, 1.0, 2.0]),
+            settle("selection.release_steps", [1.0, 2.0, 4.0]),
+        ]
     }
 
     fn protocol(&self) -> String {

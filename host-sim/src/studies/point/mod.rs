@@ -240,24 +240,39 @@ impl Study for PointStudy {
         )
     }
 
-    fn sensitivity(&self) -> Option<SensitivityGrid> {
-        // On a board the grid would run thousands of emulated trials more.
+    fn sensitivity(&self) -> Vec<SensitivityGrid> {
+        // On a board the grids would run thousands of emulated trials more.
         if self.board.is_some() {
-            return None;
+            return Vec::new();
         }
-        // ADA's confidence threshold (times n_g), GRD beside it.
-        let schemes = [SelectionScheme::Greedy, SelectionScheme::Adaptive];
-        Some(SensitivityGrid {
-            trials: self.config.trials.min(SENSITIVITY_TRIALS),
-            set: vec![
-                ("schemes", toml::Value::try_from(schemes).ok()?),
-                ("no_assistance_control", false.into()),
-            ],
-            factors: vec![(
+        let trials = self.config.trials.min(SENSITIVITY_TRIALS);
+        let names = |s: &[SelectionScheme]| {
+            toml::Value::try_from(s).unwrap_or(toml::Value::Array(Vec::new()))
+        };
+        let grd = [SelectionScheme::Greedy];
+        let grd_ada = [SelectionScheme::Greedy, SelectionScheme::Adaptive];
+        // ADA's confidence threshold (times n_g), GRD beside it; the
+        // settled-dimension filter's two thresholds (SPEC §12, in user
+        // steps), for GRD-S and ADA-S beside GRD.
+        let grid =
+            |schemes: &[SelectionScheme], key: &'static str, levels: [f64; 3]| SensitivityGrid {
+                trials,
+                set: vec![
+                    ("schemes", names(schemes)),
+                    ("stall_aware_schemes", names(&grd_ada)),
+                    ("no_assistance_control", false.into()),
+                ],
+                factors: vec![(key, levels.iter().map(|&x| x.into()).collect())],
+            };
+        vec![
+            grid(
+                &grd_ada,
                 "controller.selection.adaptive_confidence",
-                vec![1.1.into(), 1.2.into(), 1.4.into()],
-            )],
-        })
+                [1.1, 1.2, 1.4],
+            ),
+            grid(&grd, "controller.selection.settle_steps", [0.5, 1.0, 2.0]),
+            grid(&grd, "controller.selection.release_steps", [1.0, 2.0, 4.0]),
+        ]
     }
 
     fn protocol(&self) -> String {
