@@ -132,8 +132,9 @@ typedef enum intent_status {
    */
   INTENT_STATUS_CONFIG_SELECTION_BAD_HORIZON = 24,
   /**
-   * Build: `heuristic_weight` or `tie_tolerance` outside `[0, 1]`, or
-   * `adaptive_confidence`, `settle_steps` or `release_steps` negative.
+   * Build: `heuristic_weight`, `tie_tolerance` or `minor_share` outside
+   * `[0, 1]`, or `adaptive_confidence`, `settle_steps` or `release_steps`
+   * negative.
    */
   INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE = 25,
   /**
@@ -643,6 +644,12 @@ typedef struct intent_selection {
    * more than this many user steps along it (default 2).
    */
   float release_steps;
+  /**
+   * Stall-aware: a command component under this share of the tick's
+   * largest in the mode is no evidence, 0..=1 (default 0.5; 0 counts
+   * every component).
+   */
+  float minor_share;
 } intent_selection;
 
 /**
@@ -1088,6 +1095,12 @@ typedef struct intent64_selection {
    * more than this many user steps along it (default 2).
    */
   double release_steps;
+  /**
+   * Stall-aware: a command component under this share of the tick's
+   * largest in the mode is no evidence, 0..=1 (default 0.5; 0 counts
+   * every component).
+   */
+  double minor_share;
 } intent64_selection;
 
 /**

@@ -62,8 +62,9 @@ pub enum IntentStatus {
     ConfigSelectionBadSpeed = 23,
     /// Build: the horizons are not `1 <= horizon_steps <= heuristic_long_steps <= 1000`.
     ConfigSelectionBadHorizon = 24,
-    /// Build: `heuristic_weight` or `tie_tolerance` outside `[0, 1]`, or
-    /// `adaptive_confidence`, `settle_steps` or `release_steps` negative.
+    /// Build: `heuristic_weight`, `tie_tolerance` or `minor_share` outside
+    /// `[0, 1]`, or `adaptive_confidence`, `settle_steps` or `release_steps`
+    /// negative.
     ConfigSelectionOutOfRange = 25,
     /// Build: the sampled-user projection's parameters are out of range.
     ConfigSelectionBadSampling = 26,
@@ -464,7 +465,7 @@ impl IntentStatus {
                 c"mode selection: horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000"
             }
             S::ConfigSelectionOutOfRange => {
-                c"mode selection: heuristic_weight and tie_tolerance must lie in [0, 1]; adaptive_confidence, settle_steps, release_steps >= 0"
+                c"mode selection: heuristic_weight, tie_tolerance, minor_share must lie in [0, 1]; adaptive_confidence, settle_steps, release_steps >= 0"
             }
             S::ConfigSelectionBadSampling => {
                 c"mode selection: the sampled-user projection needs kappa > 0, 1..=16 samples per goal and 1..=1000 steps"

@@ -227,6 +227,10 @@ pub struct IntentSelection<R> {
     /// Stall-aware: a settled dimension is released once the robot moved
     /// more than this many user steps along it (default 2).
     pub release_steps: R,
+    /// Stall-aware: a command component under this share of the tick's
+    /// largest in the mode is no evidence, 0..=1 (default 0.5; 0 counts
+    /// every component).
+    pub minor_share: R,
 }
 
 /// Everything a controller is configured with. `intent_config_default()`
@@ -573,6 +577,7 @@ impl<R: Real> IntentSelection<R> {
             stall_aware: flag(self.stall_aware)?,
             settle_steps: self.settle_steps,
             release_steps: self.release_steps,
+            minor_share: self.minor_share,
         })
     }
 
@@ -611,6 +616,7 @@ impl<R: Real> IntentSelection<R> {
             stall_aware: u8::from(s.stall_aware),
             settle_steps: s.settle_steps,
             release_steps: s.release_steps,
+            minor_share: s.minor_share,
         }
     }
 }

@@ -288,6 +288,7 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
                 config.user_limit,
                 config.selection.settle_steps,
                 config.selection.release_steps,
+                config.selection.minor_share,
             ),
         })
     }

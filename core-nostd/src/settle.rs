@@ -16,6 +16,12 @@
 //! * **A small net displacement without a reversal**: settles only when the
 //!   previous window also showed evidence of settling (a user crawling in one
 //!   direction is not done).
+//! * **Minor components**: a non-zero command on `k` smaller than half the
+//!   tick's largest component in the mode (`minor_share`) is a command
+//!   along another dimension whose `k` part is noise: it is no evidence (not
+//!   a move, not a zero). A vertex user's components are all equal, so this
+//!   never applies to it; it keeps a noisy user's sign flips about a minor
+//!   component from reading as oscillation.
 //! * **Zeros**: a run of `r >= 2` consecutive zero commands on `k` while it
 //!   is in the mode settles it when `f^r <= 0.01`, with `f = (idle + 1) /
 //!   (ticks + 2)` the user's observed rate of wholly idle ticks (an idle user
@@ -116,6 +122,9 @@ pub struct SettleFilter<R: Real> {
     small: R,
     /// The release distance `d v`: two steps by default.
     release: R,
+    /// The share of a tick's largest component under which a component is
+    /// minor (0.5 by default).
+    minor_share: R,
     dims: [Dimension<R>; MAX_DIMS],
     /// Bit `k`: dimension `k` is settled.
     settled: u8,
@@ -129,17 +138,20 @@ impl<R: Real> SettleFilter<R> {
     /// (the controller's `user_limit`), with SPEC §12's thresholds (settle
     /// within one step, release beyond two); nothing settled.
     pub fn new(step: R) -> Self {
-        Self::with_thresholds(step, R::one(), R::lit(2.0))
+        Self::with_thresholds(step, R::one(), R::lit(2.0), R::lit(0.5))
     }
 
     /// As [`new`](Self::new) with the settle threshold and the release
-    /// distance in steps (`SelectionParams::settle_steps`, `release_steps`).
-    /// The defaults 1 and 2 give `new`'s limits bit for bit: `v * 1 = v` and
-    /// `v * 2 = v + v` are exact.
-    pub fn with_thresholds(step: R, settle_steps: R, release_steps: R) -> Self {
+    /// distance in steps and the minor components' share
+    /// (`SelectionParams::settle_steps`, `release_steps`, `minor_share`).
+    /// The thresholds 1 and 2 give SPEC §12's limits bit for bit: `v * 1 =
+    /// v` and `v * 2 = v + v` are exact; a share of 0 makes no component
+    /// minor.
+    pub fn with_thresholds(step: R, settle_steps: R, release_steps: R, minor_share: R) -> Self {
         Self {
             small: step * settle_steps,
             release: step * release_steps,
+            minor_share,
             dims: [Dimension::new(); MAX_DIMS],
             settled: 0,
             ticks: 0,
@@ -162,6 +174,8 @@ impl<R: Real> SettleFilter<R> {
             self.idle = self.idle.saturating_add(1);
         }
         let moving = mode.dims().filter(|&k| u[k] != zero).count();
+        let largest = mode.dims().fold(zero, |a, k| a.r_max(u[k].r_abs()));
+        let minor = largest * self.minor_share;
         for (k, d) in self.dims.iter_mut().enumerate() {
             let bit = 1u8 << k;
             if self.settled & bit != 0 {
@@ -187,6 +201,11 @@ impl<R: Real> SettleFilter<R> {
                 };
                 d.longest_zeros = d.longest_zeros.max(d.zeros);
                 d.longest_deliberate = d.longest_deliberate.max(d.deliberate);
+            } else if x.r_abs() < minor {
+                // Mostly a command along another dimension: the sign of its
+                // part here is noise about that motion, not a reversal.
+                d.zeros = 0;
+                d.deliberate = 0;
             } else {
                 d.zeros = 0;
                 d.deliberate = 0;
@@ -425,19 +444,19 @@ mod tests {
     fn the_thresholds_scale_with_their_steps() {
         // Settle threshold 0.25 steps = 0.05: +0.03, +0.03 in each of two
         // windows net 0.06 > 0.05, so they are no crawl.
-        let mut f = SettleFilter::with_thresholds(V, 0.25, 2.0);
+        let mut f = SettleFilter::with_thresholds(V, 0.25, 2.0, 0.5);
         window(&mut f, &[0.03, 0.03]);
         window(&mut f, &[0.03, 0.03]);
         assert_eq!(f.settled(), 0);
         // The same crawl at the default threshold (0.06 <= 0.2) settles on
         // the second window, as in `a_crawl_settles_only_on_the_second_window`.
-        let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0);
+        let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0, 0.5);
         window(&mut f, &[0.03, 0.03]);
         window(&mut f, &[0.03, 0.03]);
         assert_eq!(f.settled(), 0b01);
         // Release distance 1 step = 0.2: 0.15 keeps the dimension settled,
         // 0.15 + 0.15 = 0.3 > 0.2 releases it on the second tick.
-        let mut f = SettleFilter::with_thresholds(V, 1.0, 1.0);
+        let mut f = SettleFilter::with_thresholds(V, 1.0, 1.0, 0.5);
         window(&mut f, &[V, -V]);
         for i in 0..2 {
             let u_f = cmd(&[0.15, V]);
@@ -450,12 +469,64 @@ mod tests {
     fn the_default_thresholds_are_new_bit_for_bit() {
         for step in [0.2, 0.15, 1.0 / 3.0, f64::MIN_POSITIVE, 1e300] {
             assert_eq!(
-                SettleFilter::with_thresholds(step, 1.0, 2.0),
+                SettleFilter::with_thresholds(step, 1.0, 2.0, 0.5),
                 SettleFilter::new(step)
             );
             let f = SettleFilter::new(step);
             assert_eq!((f.small, f.release), (step, step + step));
         }
+    }
+
+    #[test]
+    fn minor_components_are_no_evidence() {
+        // Mode {0, 1}: the user moves along y at 0.2 while its x part flips
+        // +0.05, -0.05, +0.05, -0.05 (a quarter of 0.2, under half): the
+        // flips would be a reversal and a small net, but they are minor.
+        let both = ControlMode::from_dims(&[0, 1]).unwrap();
+        let mut f = SettleFilter::new(V);
+        for x in [0.05, -0.05, 0.05, -0.05] {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+        f.close_window(2);
+        assert_eq!(f.settled(), 0);
+        assert_eq!(f.dims[0].moves, 0);
+        // With a share of 0 (SPEC §12's rule as first written) they count,
+        // and the last two reverse: x settles.
+        let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0, 0.0);
+        for x in [0.05, -0.05, 0.05, -0.05] {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+        f.close_window(2);
+        assert_eq!(f.settled(), 0b01);
+        // At exactly half (0.1 of 0.2) a part is not minor: the same flips
+        // settle x, and y (four moves of +0.2, netting 0.8) stays open.
+        let mut f = SettleFilter::new(V);
+        for x in [0.1, -0.1, 0.1, -0.1] {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+        f.close_window(2);
+        assert_eq!(f.settled(), 0b01);
+        // A vertex user's components are equal (+-v): none is minor, so its
+        // oscillation on x beside steady y settles x as before.
+        let mut f = SettleFilter::new(V);
+        for x in [V, -V] {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+        f.close_window(2);
+        assert_eq!(f.settled(), 0b01);
+        // A minor part ends a run of zeros: 0, 0.05 (minor), 0 is two runs
+        // of one zero, and a deliberate run needs two.
+        let mut f = SettleFilter::new(V);
+        for x in [0.0, 0.05, 0.0] {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+        f.close_window(2);
+        assert_eq!(f.settled(), 0);
     }
 
     #[test]

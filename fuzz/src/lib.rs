@@ -155,6 +155,7 @@ impl<'a> Input<'a> {
         pick(7, &mut c.autonomy.speed_cap, self);
         pick(11, &mut c.selection.settle_steps, self);
         pick(12, &mut c.selection.release_steps, self);
+        pick(14, &mut c.selection.minor_share, self);
         c.selection.stall_aware = flags & (1 << 13) != 0;
         c.select_every = u16::from(self.u8() % 12);
         c.selection_budget = u32::from(self.u8() % 64);

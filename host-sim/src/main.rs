@@ -67,7 +67,7 @@ enum Command {
     Instructions(commands::instructions::Args),
     /// Print a configuration.
     Config(commands::config::Args),
-    /// Run the stall-aware schemes against GRD under five simulated users (the paper's, noisy, idle, deadband, vertex-switching)
+    /// Run the stall-aware schemes against GRD under five simulated users (the paper's, noisy, idle, deadband, vertex-switching; the noisy one also with the filter counting every component)
     Robustness(commands::robustness::Args),
 }
 

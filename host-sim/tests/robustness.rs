@@ -1,5 +1,5 @@
-//! `host-sim robustness` end to end: five users, four spaces, GRD, ADA,
-//! GRD-S and ADA-S; what it counts, and that a thread count changes nothing.
+//! `host-sim robustness` end to end: five users (the noisy one twice),
+//! four spaces, GRD, ADA, GRD-S and ADA-S; what it counts, and that a thread count changes nothing.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -38,8 +38,8 @@ fn robustness_writes_a_row_per_user_space_and_condition() {
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
-    // 5 users x 4 spaces x 4 conditions.
-    assert_eq!(rows.len(), 80);
+    // 6 runs (5 users, the noisy one twice) x 4 spaces x 4 conditions.
+    assert_eq!(rows.len(), 96);
     let settles = |user: &str, space: &str, condition: &str| -> f64 {
         let r = rows
             .iter()
@@ -48,13 +48,16 @@ fn robustness_writes_a_row_per_user_space_and_condition() {
         r[6].parse().unwrap()
     };
     // The paper's user oscillates only at the goal, so its filter never
-    // settles a dimension far from it; the noisy user's minor components
-    // flip sign in SE(3)'s multi-dimensional modes, which it misreads
-    // (SPEC §12: about 3 per trial at 1000 trials).
+    // settles a dimension far from it. The noisy user's minor components
+    // flip sign in SE(3)'s multi-dimensional modes, which the filter
+    // misreads when it counts them (SPEC §12: about 3 per trial at 1000
+    // trials); as no evidence (the default) they settle far less.
     for space in ["r2", "r3", "se2", "se3"] {
         assert_eq!(settles("paper", space, "ADA-S"), 0.0, "{space}");
     }
-    assert!(settles("noisy", "se3", "ADA-S") > 0.5);
+    let all = settles("noisy (minor_share 0)", "se3", "ADA-S");
+    assert!(all > 0.5, "{all}");
+    assert!(settles("noisy", "se3", "ADA-S") < all);
     // Plain schemes have no filter: no false-settle column.
     let grd = rows
         .iter()

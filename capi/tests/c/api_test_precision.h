@@ -246,6 +246,7 @@ static const char *F(config_difference)(const struct N(config) *a, const struct 
     SAMEI(selection.stall_aware)
     SAMEF(selection.settle_steps)
     SAMEF(selection.release_steps)
+    SAMEF(selection.minor_share)
     SAMEI(select_every)
     SAMEI(selection_budget)
     SAMEI(repellers)
@@ -422,6 +423,9 @@ static const char *F(config_case)(int i, struct N(config) *c, enum intent_status
              INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE)
         CASE(59, c->selection.release_steps = (REAL)-0.5,
              INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE)
+        CASE(60, c->selection.minor_share = nan, INTENT_STATUS_CONFIG_SELECTION_NON_FINITE)
+        CASE(61, c->selection.minor_share = (REAL)1.5,
+             INTENT_STATUS_CONFIG_SELECTION_OUT_OF_RANGE)
     }
 #undef CASE
     return NULL;
@@ -447,7 +451,7 @@ static void F(test_config_validation)(void)
         REJECT(want, N(init_start)(F(ctrl)(), N(controller_size)(), &s));
     }
     set_context(NULL);
-    check(i == 60, "%s: all 60 configuration cases ran (ran %d)", PREC, i);
+    check(i == 62, "%s: all 62 configuration cases ran (ran %d)", PREC, i);
 }
 
 /* --------------------------------------------------------------- build */
@@ -1481,6 +1485,7 @@ static void F(test_config_default)(void)
     EQ(selection.stall_aware, 0);
     EQ(selection.settle_steps, (REAL)1);
     EQ(selection.release_steps, (REAL)2);
+    EQ(selection.minor_share, (REAL)0.5);
     EQ(select_every, 4);
     EQ(selection_budget, 0);
     EQ(repellers, 0);

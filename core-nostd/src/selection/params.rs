@@ -16,9 +16,9 @@ pub enum SelectionError {
     BadSpeed,
     /// Horizons need `1 <= horizon_steps <= heuristic_long_steps <= 1000`.
     BadHorizon,
-    /// `heuristic_weight` and `tie_tolerance` must lie in `[0, 1]`, and
-    /// `adaptive_confidence`, `settle_steps` and `release_steps` must not be
-    /// negative.
+    /// `heuristic_weight`, `tie_tolerance` and `minor_share` must lie in
+    /// `[0, 1]`, and `adaptive_confidence`, `settle_steps` and
+    /// `release_steps` must not be negative.
     OutOfRange,
     /// The sampled-user projection needs `kappa > 0`, 1..=16 samples per
     /// goal and 1..=1000 steps.
@@ -32,7 +32,7 @@ impl fmt::Display for SelectionError {
             Self::BadSpeed => "the projection speed v_lim must be positive",
             Self::BadHorizon => "horizons need 1 <= horizon_steps <= heuristic_long_steps <= 1000",
             Self::OutOfRange => {
-                "heuristic_weight and tie_tolerance must lie in [0, 1]; adaptive_confidence, settle_steps, release_steps >= 0"
+                "heuristic_weight, tie_tolerance, minor_share must lie in [0, 1]; adaptive_confidence, settle_steps, release_steps >= 0"
             }
             Self::BadSampling => {
                 "the sampled-user projection needs kappa > 0, 1..=16 samples per goal and 1..=1000 steps"
@@ -87,6 +87,12 @@ pub struct SelectionParams<R: Real> {
     /// `release_steps * v` (SPEC §12: 2).
     #[serde(default = "two")]
     pub release_steps: R,
+    /// The filter's minor components: a non-zero command on a dimension
+    /// below this share of the tick's largest component in the mode is no
+    /// evidence (0.5; 0 is SPEC §12's rule without it). A vertex user's
+    /// components are equal, so it never applies to one.
+    #[serde(default = "half")]
+    pub minor_share: R,
 }
 
 fn one<R: Real>() -> R {
@@ -97,10 +103,15 @@ fn two<R: Real>() -> R {
     R::lit(2.0)
 }
 
+fn half<R: Real>() -> R {
+    R::lit(0.5)
+}
+
 impl<R: Real> SelectionParams<R> {
     /// The paper's values: `v_lim = 0.2`, 1 s and 2 s horizons at 0.1 s,
     /// `w = 0.5`, tolerance `1e-3`, raw greedy pull; stall-aware selection
-    /// off, with SPEC §12's thresholds (1 and 2 steps) for when it is on.
+    /// off, with SPEC §12's thresholds (1 and 2 steps) and minor components
+    /// under half the largest for when it is on.
     pub fn paper() -> Self {
         Self {
             v_lim: R::lit(0.2),
@@ -115,6 +126,7 @@ impl<R: Real> SelectionParams<R> {
             stall_aware: false,
             settle_steps: R::one(),
             release_steps: R::lit(2.0),
+            minor_share: R::lit(0.5),
         }
     }
 
@@ -127,6 +139,7 @@ impl<R: Real> SelectionParams<R> {
             self.adaptive_confidence,
             self.settle_steps,
             self.release_steps,
+            self.minor_share,
         ] {
             if !x.r_is_finite() {
                 return Err(SelectionError::NonFinite);
@@ -142,7 +155,7 @@ impl<R: Real> SelectionParams<R> {
             return Err(SelectionError::BadHorizon);
         }
         let unit = |x: R| x >= R::zero() && x <= R::one();
-        if !(unit(self.heuristic_weight) && unit(self.tie_tolerance)) {
+        if !(unit(self.heuristic_weight) && unit(self.tie_tolerance) && unit(self.minor_share)) {
             return Err(SelectionError::OutOfRange);
         }
         if self.adaptive_confidence < R::zero()
@@ -191,5 +204,15 @@ mod tests {
         assert_eq!(with(1.0, f64::INFINITY), Err(SelectionError::NonFinite));
         assert_eq!(with(-0.5, 2.0), Err(SelectionError::OutOfRange));
         assert_eq!(with(1.0, -1.0), Err(SelectionError::OutOfRange));
+        let share = |x: f64| {
+            let mut p = paper;
+            p.minor_share = x;
+            p.validate()
+        };
+        assert_eq!(paper.minor_share, 0.5);
+        assert_eq!((share(0.0), share(1.0)), (Ok(()), Ok(())));
+        assert_eq!(share(1.5), Err(SelectionError::OutOfRange));
+        assert_eq!(share(-0.1), Err(SelectionError::OutOfRange));
+        assert_eq!(share(f64::NAN), Err(SelectionError::NonFinite));
     }
 }

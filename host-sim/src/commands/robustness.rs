@@ -1,5 +1,6 @@
 //! `host-sim robustness`: the stall-aware conditions against GRD under the
-//! paper's user and four others (SPEC §12), each a point-robot study run
+//! paper's user and four others (SPEC §12), the noisy one also with the
+//! filter's minor components off, each a point-robot study run
 //! through the one study runner; writes `robustness.md` and
 //! `robustness.csv`.
 
@@ -33,22 +34,26 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// The users, the paper's first: (label, user, idle range).
-fn users() -> [(&'static str, UserModel, Option<[f64; 2]>); 5] {
+/// One run: a label, the user, its idle range, and the filter's
+/// `minor_share` when not the default.
+type UserRun = (&'static str, UserModel, Option<[f64; 2]>, Option<f64>);
+
+/// The users, the paper's first; the noisy user also with the filter
+/// counting every component (`minor_share = 0`, the rule before minor
+/// components), the variant beside the default.
+fn users() -> [UserRun; 6] {
     let paper = UserModel::paper(0.2);
+    let noisy = UserModel::Noisy {
+        speed: 0.2,
+        kappa: 20.0,
+        max_zero_probability: 0.125,
+        max_scale_probability: 0.125,
+    };
     [
-        ("paper", paper, None),
-        (
-            "noisy",
-            UserModel::Noisy {
-                speed: 0.2,
-                kappa: 20.0,
-                max_zero_probability: 0.125,
-                max_scale_probability: 0.125,
-            },
-            None,
-        ),
-        ("idle", paper, Some([0.2, 0.8])),
+        ("paper", paper, None, None),
+        ("noisy", noisy, None, None),
+        ("noisy (minor_share 0)", noisy, None, Some(0.0)),
+        ("idle", paper, Some([0.2, 0.8]), None),
         (
             "deadband",
             UserModel::Deadband {
@@ -56,10 +61,12 @@ fn users() -> [(&'static str, UserModel, Option<[f64; 2]>); 5] {
                 deadband: 0.01,
             },
             None,
+            None,
         ),
         (
             "vertex-switching",
             UserModel::VertexSwitching { speed: 0.2 },
+            None,
             None,
         ),
     ]
@@ -70,7 +77,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let pool = super::pool(a.threads)?;
     let mut runs = Vec::new();
     let mut configs = Vec::new();
-    for (label, user, idle) in users() {
+    for (label, user, idle, minor_share) in users() {
         let mut c = StudyConfig::preset(Preset::Paper);
         c.trials = a.trials;
         c.seed = a.seed;
@@ -78,6 +85,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         c.stall_aware_schemes = vec![SelectionScheme::Greedy, SelectionScheme::Adaptive];
         c.world.user = user;
         c.world.idle = idle;
+        if let Some(share) = minor_share {
+            c.controller.selection.minor_share = share;
+        }
         c.validate()?;
         configs.push((label, c));
     }
@@ -110,6 +120,12 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         if let Some([low, high]) = idle {
             user.push_str(&format!(
                 ", idle on a period with a per-trial probability drawn in [{low}, {high}]"
+            ));
+        }
+        let share = study.config.controller.selection.minor_share;
+        if share != intent_core::SelectionParams::<f64>::paper().minor_share {
+            user.push_str(&format!(
+                "; the filter with minor_share = {share} (every non-zero component counts as evidence)"
             ));
         }
         runs.push(RobustnessRun {
