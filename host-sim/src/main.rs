@@ -69,6 +69,8 @@ enum Command {
     Config(commands::config::Args),
     /// Run the stall-aware schemes against GRD under five simulated users (the paper's, noisy, idle, deadband, vertex-switching; the noisy one also with the filter counting every component)
     Robustness(commands::robustness::Args),
+    /// Run the arm study with an observer on every tick: where assistance starts and toward which goal, where unreached trials end (parked at a wrong goal, or stalled)
+    Mechanism(commands::mechanism::Args),
 }
 
 fn main() {
@@ -121,5 +123,6 @@ fn run() -> Result<()> {
         Command::Instructions(a) => commands::instructions::run(a),
         Command::Config(a) => commands::config::run(a),
         Command::Robustness(a) => commands::robustness::run(a, quiet),
+        Command::Mechanism(a) => commands::mechanism::run(a, quiet),
     }
 }

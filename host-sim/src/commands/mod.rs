@@ -47,6 +47,7 @@ pub mod fk;
 pub mod golden;
 pub mod hil;
 pub mod instructions;
+pub mod mechanism;
 pub mod robustness;
 pub mod study;
 pub mod sweep;

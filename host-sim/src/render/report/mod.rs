@@ -13,10 +13,12 @@ use crate::render::output::Artifact;
 use anyhow::Result;
 
 mod markdown;
+mod mechanism;
 mod robustness;
 mod verdict;
 
 pub use markdown::report_md;
+pub use mechanism::{MechanismRow, MechanismRun, mechanism_md, median};
 pub use robustness::{RobustnessRun, robustness_csv, robustness_md};
 pub use verdict::{
     Verdict, adaptive_verdict, paired_verdict, unpaired_verdict, verdict_ada_s_vs_grd_s,

@@ -18,6 +18,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 pub mod config;
+pub mod mechanism;
 
 use config::ArmConfig;
 
