@@ -36,22 +36,7 @@ mod target {
         let Some(mut file) = File::open(TRACE) else {
             fail("cannot open the trace file (run from the directory holding it)");
         };
-        let mut replayer = Replayer::<Precision>::new();
-        let mut frame = FrameBuffer::<1024>::new();
-        let mut chunk = [0u8; 64];
-        let verdict = 'read: loop {
-            let n = file.read(&mut chunk);
-            if n == 0 {
-                break replayer.truncated();
-            }
-            for &b in &chunk[..n] {
-                if let Some(f) = frame.push(b)
-                    && let Some(v) = replayer.frame(f)
-                {
-                    break 'read v;
-                }
-            }
-        };
+        let verdict = replay_file(&mut file);
         drop(file);
         let ticks = match verdict {
             Verdict::Pass { runs, ticks } => {
@@ -92,10 +77,35 @@ mod target {
         loop {}
     }
 
+    /// The trace streamed through a replayer. Out of line, so that its
+    /// controller and frame buffer are off the stack before the stress
+    /// scenario builds its own: the high-water is the larger of the two,
+    /// not their sum.
+    #[inline(never)]
+    fn replay_file(file: &mut File) -> Verdict {
+        let mut replayer = Replayer::<Precision>::new();
+        let mut frame = FrameBuffer::<1024>::new();
+        let mut chunk = [0u8; 64];
+        loop {
+            let n = file.read(&mut chunk);
+            if n == 0 {
+                return replayer.truncated();
+            }
+            for &b in &chunk[..n] {
+                if let Some(f) = frame.push(b)
+                    && let Some(v) = replayer.frame(f)
+                {
+                    return v;
+                }
+            }
+        }
+    }
+
     /// The stress scenario's worst tick per scheme, whole and sliced, in
     /// instructions (timer counts over the calibration's counts per
     /// instruction: deterministic under QEMU's `-icount`).
     #[cfg(not(feature = "f64"))]
+    #[inline(never)]
     fn tick_cost() {
         use firmware::running::{SELECTION_BUDGET, budget_scenario};
         use intent_core::SelectionScheme;
