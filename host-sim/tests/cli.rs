@@ -297,12 +297,28 @@ fn arm_default_config_prints_and_reads_back() {
     let csv = std::fs::read_to_string(out.join("arm_trials.csv")).unwrap();
     // 2 tasks x 2 trials x 8 conditions (the five schemes, GRD-S, ADA-S, USER).
     assert_eq!(csv.lines().count(), 1 + 2 * 2 * 8);
-    // The sensitivity grid's three variants, each on both tasks, 2 trials.
+    // The sensitivity grids' three variants each, on both tasks, 2 trials:
+    // the rotational weight, then the settle filter's two thresholds (in
+    // user steps) for GRD, GRD-S and ADA-S.
     let report = std::fs::read_to_string(out.join("arm_report.md")).unwrap();
-    for l in ["0.1", "0.2", "1"] {
-        let row = format!("| rotation_length = {l} | 2 | ");
-        assert_eq!(report.matches(&row).count(), 2, "{row}\n{report}");
+    for (key, levels) in [
+        ("rotation_length", ["0.1", "0.2", "1"]),
+        ("settle_steps", ["0.5", "1", "2"]),
+        ("release_steps", ["1", "2", "4"]),
+    ] {
+        for l in levels {
+            let row = format!("| {key} = {l} | 2 | ");
+            assert_eq!(report.matches(&row).count(), 2, "{row}\n{report}");
+        }
     }
+    let settle_row = report
+        .lines()
+        .find(|l| l.starts_with("| settle_steps = 1 | 2 |"))
+        .unwrap();
+    assert!(
+        settle_row.contains("GRD-S") && settle_row.contains("ADA-S") && !settle_row.contains("KL"),
+        "{settle_row}"
+    );
     let _ = std::fs::remove_dir_all(out);
     let _ = std::fs::remove_file(cfg);
 }
