@@ -488,9 +488,10 @@ mod tests {
             let u = cmd(&[x, V]);
             f.observe(both, &u, &u);
         }
+        // None of them was a move on x; y's four were.
+        assert_eq!((f.dims[0].moves, f.dims[1].moves), (0, 4));
         f.close_window(2);
         assert_eq!(f.settled(), 0);
-        assert_eq!(f.dims[0].moves, 0);
         // With a share of 0 (SPEC §12's rule as first written) they count,
         // and the last two reverse: x settles.
         let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0, 0.0);

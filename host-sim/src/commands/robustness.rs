@@ -124,9 +124,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         }
         let share = study.config.controller.selection.minor_share;
         if share != intent_core::SelectionParams::<f64>::paper().minor_share {
-            user.push_str(&format!(
-                "; the filter with minor_share = {share} (every non-zero component counts as evidence)"
-            ));
+            user.push_str(&format!("; the filter with minor_share = {share}"));
+            if share == 0.0 {
+                user.push_str(" (every non-zero component counts as evidence)");
+            }
         }
         runs.push(RobustnessRun {
             label,

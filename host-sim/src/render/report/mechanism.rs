@@ -29,9 +29,9 @@ pub struct MechanismRow {
     pub parked: f64,
     /// Median weighted distance from that goal at the end.
     pub parked_distance_median: f64,
-    /// Median of the mean `p` of that goal over the last 10 s.
+    /// Median of the mean `p` of that goal over the last 100 ticks.
     pub parked_p_median: f64,
-    /// Median of the mean alpha over the last 10 s.
+    /// Median of the mean alpha over the last 100 ticks.
     pub parked_alpha_median: f64,
     /// Share of the unreached trials that ended stalled in a finished mode.
     pub stalled_of_unreached: f64,
@@ -66,7 +66,7 @@ pub fn mechanism_md(runs: &[MechanismRun], trials: u32, seed: u64, park: (f64, f
     let _ = writeln!(r, "# The arm study, tick by tick\n");
     let _ = writeln!(
         r,
-        "The arm study's own trials (seed {seed}, the first {trials} of each task) and conditions, run with an observer on every tick. Assisted: trials with `alpha > 0` on some tick; onset tick and the user's non-zero commands up to it are medians over those; \"intended at onset\": `g*` on the first assisted tick is the intended goal. Parked: the trial ended unreached, nearest (weighted distance, rotations at the study's `rotation_length`) to a goal other than the intended one, within {} of it, having moved less than {} over its last 10 s; distance, `p` of that goal and alpha (means over the last 10 s) are medians over the parked trials. Stalled: unreached trials that ended in a mode every dimension of which was within one user step of the goal.\n",
+        "The arm study's own trials (seed {seed}, the first {trials} of each task) and conditions, run with an observer on every tick. Assisted: trials with `alpha > 0` on some tick; onset tick and the user's non-zero commands up to it are medians over those; \"intended at onset\": `g*` on the first assisted tick is the intended goal. Parked: the trial ended unreached, nearest (weighted distance, rotations at the study's `rotation_length`) to a goal other than the intended one, within {} of it, having moved less than {} over its last 100 ticks (10 s); the distance at the end, and `p` of that goal and alpha as means over those ticks, are medians over the parked trials. Poses are those the ticks saw (the last one a period before the end). Assistance here is any `alpha > 0`, toward whichever goal; the study's onset metric counts only assistance toward the intended goal. Stalled: unreached trials that ended in a mode every dimension of which was within one user step of the goal.\n",
         park.0, park.1
     );
     for (label, tasks) in runs {

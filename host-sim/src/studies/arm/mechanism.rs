@@ -38,8 +38,9 @@ struct RunTrace {
     /// The first assisted tick: its index, the user's non-zero commands
     /// until then, `g*` there, whether `g*` is the intended goal.
     onset: Option<(u32, u32, bool)>,
-    /// Parked at a wrong goal: its distance, the mean `p` of that goal
-    /// and the mean alpha over the last ticks.
+    /// Parked at a wrong goal: its distance at the end, the mean `p` of
+    /// that goal and the mean alpha over the last [`LAST_TICKS`] ticks.
+    /// Poses are the ones the ticks saw, the last a period before the end.
     parked: Option<(f64, f64, f64)>,
 }
 
@@ -191,8 +192,23 @@ mod tests {
     }
 
     #[test]
-    fn a_run_parks_only_unreached_beside_a_wrong_goal() {
+    fn parked_traces_stay_in_their_ranges() {
+        // A parked trace is unreached, within the radius, and its p and
+        // alpha (means of values in [0, 1]) lie in [0, 1].
         let study = ArmStudy::mico(ArmConfig::default());
+        for i in 0..6 {
+            let t = study
+                .draw(Group::Task(Task::DifferentOrientations), i)
+                .unwrap();
+            for c in study.conditions() {
+                let r = study.trace(&t, c).unwrap();
+                if let Some((d, p, alpha)) = r.parked {
+                    assert!(!r.reached);
+                    assert!((0.0..PARK_RADIUS).contains(&d), "{d}");
+                    assert!((0.0..=1.0).contains(&p) && (0.0..=1.0).contains(&alpha));
+                }
+            }
+        }
         let rows = study.mechanism(Task::DifferentOrientations, 6).unwrap();
         assert_eq!(rows.len(), study.conditions().len());
         for r in &rows {
