@@ -468,8 +468,10 @@ mod tests {
     #[test]
     fn the_default_thresholds_are_new_bit_for_bit() {
         for step in [0.2, 0.15, 1.0 / 3.0, f64::MIN_POSITIVE, 1e300] {
+            // `new` is the filter of SelectionParams::paper()'s thresholds.
+            let p = crate::SelectionParams::<f64>::paper();
             assert_eq!(
-                SettleFilter::with_thresholds(step, 1.0, 2.0, 0.5),
+                SettleFilter::with_thresholds(step, p.settle_steps, p.release_steps, p.minor_share),
                 SettleFilter::new(step)
             );
             let f = SettleFilter::new(step);

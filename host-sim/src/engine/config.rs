@@ -203,3 +203,32 @@ pub fn toml_error(e: &toml::de::Error) -> String {
 pub fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
+
+#[cfg(test)]
+mod tests {
+    use intent_core::SelectionParams;
+
+    #[test]
+    fn a_selection_table_without_the_filters_keys_gets_the_papers_defaults() {
+        // A configuration written before the settle filter's thresholds were
+        // keys: serde's defaults must be SelectionParams::paper()'s (1, 2,
+        // 0.5 steps), which SettleFilter::new also uses (core test).
+        let text = r#"
+            v_lim = 0.2
+            horizon_steps = 10
+            heuristic_long_steps = 20
+            heuristic_weight = 0.5
+            tie_tolerance = 0.001
+            greedy_normalised = false
+            projection = "Vertices"
+            adaptive_metric = "KL"
+            adaptive_confidence = 1.2
+        "#;
+        let p: SelectionParams<f64> = toml::from_str(text).unwrap();
+        assert_eq!(p, SelectionParams::paper());
+        assert_eq!(
+            (p.settle_steps, p.release_steps, p.minor_share),
+            (1.0, 2.0, 0.5)
+        );
+    }
+}
