@@ -479,17 +479,23 @@ mod tests {
         }
     }
 
+    /// Feeds commands with x part `xs[i]` and y at `+v` in mode {0, 1}
+    /// (blended = user), leaving the window open.
+    fn beside_y(f: &mut SettleFilter<f64>, xs: &[f64]) {
+        let both = ControlMode::from_dims(&[0, 1]).unwrap();
+        for &x in xs {
+            let u = cmd(&[x, V]);
+            f.observe(both, &u, &u);
+        }
+    }
+
     #[test]
     fn minor_components_are_no_evidence() {
         // Mode {0, 1}: the user moves along y at 0.2 while its x part flips
         // +0.05, -0.05, +0.05, -0.05 (a quarter of 0.2, under half): the
         // flips would be a reversal and a small net, but they are minor.
-        let both = ControlMode::from_dims(&[0, 1]).unwrap();
         let mut f = SettleFilter::new(V);
-        for x in [0.05, -0.05, 0.05, -0.05] {
-            let u = cmd(&[x, V]);
-            f.observe(both, &u, &u);
-        }
+        beside_y(&mut f, &[0.05, -0.05, 0.05, -0.05]);
         // None of them was a move on x; y's four were.
         assert_eq!((f.dims[0].moves, f.dims[1].moves), (0, 4));
         f.close_window(2);
@@ -497,37 +503,25 @@ mod tests {
         // With a share of 0 (SPEC §12's rule as first written) they count,
         // and the last two reverse: x settles.
         let mut f = SettleFilter::with_thresholds(V, 1.0, 2.0, 0.0);
-        for x in [0.05, -0.05, 0.05, -0.05] {
-            let u = cmd(&[x, V]);
-            f.observe(both, &u, &u);
-        }
+        beside_y(&mut f, &[0.05, -0.05, 0.05, -0.05]);
         f.close_window(2);
         assert_eq!(f.settled(), 0b01);
         // At exactly half (0.1 of 0.2) a part is not minor: the same flips
         // settle x, and y (four moves of +0.2, netting 0.8) stays open.
         let mut f = SettleFilter::new(V);
-        for x in [0.1, -0.1, 0.1, -0.1] {
-            let u = cmd(&[x, V]);
-            f.observe(both, &u, &u);
-        }
+        beside_y(&mut f, &[0.1, -0.1, 0.1, -0.1]);
         f.close_window(2);
         assert_eq!(f.settled(), 0b01);
         // A vertex user's components are equal (+-v): none is minor, so its
         // oscillation on x beside steady y settles x as before.
         let mut f = SettleFilter::new(V);
-        for x in [V, -V] {
-            let u = cmd(&[x, V]);
-            f.observe(both, &u, &u);
-        }
+        beside_y(&mut f, &[V, -V]);
         f.close_window(2);
         assert_eq!(f.settled(), 0b01);
         // A minor part ends a run of zeros: 0, 0.05 (minor), 0 is two runs
         // of one zero, and a deliberate run needs two.
         let mut f = SettleFilter::new(V);
-        for x in [0.0, 0.05, 0.0] {
-            let u = cmd(&[x, V]);
-            f.observe(both, &u, &u);
-        }
+        beside_y(&mut f, &[0.0, 0.05, 0.0]);
         f.close_window(2);
         assert_eq!(f.settled(), 0);
     }

@@ -40,15 +40,12 @@ pub struct MechanismRow {
 /// One variant's rows: its label and, per task, the task's title and rows.
 pub type MechanismRun = (String, Vec<(String, Vec<MechanismRow>)>);
 
-/// The median, NaN for no values.
+/// The median, NaN for no values (the analysis's median otherwise).
 pub fn median(x: &[f64]) -> f64 {
-    let mut v = x.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    match n {
-        0 => f64::NAN,
-        _ if n % 2 == 1 => v[n / 2],
-        _ => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    if x.is_empty() {
+        f64::NAN
+    } else {
+        crate::analysis::effects::median_of(x)
     }
 }
 
