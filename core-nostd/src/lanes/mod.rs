@@ -127,6 +127,7 @@ mod exp;
 mod inv_trig;
 mod log;
 pub(crate) mod projection;
+mod rotation;
 mod single;
 mod support;
 mod trig;
@@ -139,6 +140,8 @@ mod vector;
 // and overflow a test thread's stack.
 #[cfg(all(test, not(debug_assertions)))]
 mod projection_tests;
+#[cfg(all(test, not(debug_assertions)))]
+mod rotation_tests;
 #[cfg(all(test, not(debug_assertions)))]
 mod tests;
 

@@ -9,18 +9,23 @@
 //! uniform fall-backs of the amnesic schemes, a failed normalisation) both
 //! outcomes are computed and each lane selects its own.
 //!
-//! Two cases leave the lanes. A normalisation whose sum overflows (it
+//! An SE(3) command with a rotational part changes the orientation every
+//! period, so its rollout recomputes every goal's log map each period and
+//! composes the orientation with the held turn (the lane-wise SO(3) code in
+//! `rotation`); a translational one keeps the log maps of the start, as the
+//! scalar code's cache does. The two kinds are batched apart, so that a
+//! batch of translations never pays for the rotations.
+//!
+//! One case leaves the lanes: a normalisation whose sum overflows (it
 //! cannot with validated parameters and a finite scene, but the scalar code
-//! handles it) is redone for that lane by the scalar update. An SE(3)
-//! command with a rotational part changes the orientation every period, so
-//! its log maps would have to be recomputed per goal and period: such a
-//! command is projected by the scalar rollout, and only the translational
-//! commands of the batch (whose log maps stay those of the start, as in the
-//! scalar code's cache) take lanes.
+//! handles it) is redone for that lane by the scalar update.
 
+use super::rotation::{
+    Mat3, log_so3 as lane_log_so3, mul3, mul3_bt as lane_mul3_bt, orthonormalise,
+};
 use super::{Vector, acos_clamped, exp, fabs, floor, fmax, fmin};
 use crate::inference::{Evidence, Likelihood};
-use crate::pose::{norm_n, weigh};
+use crate::pose::{HeldCommand, norm_n, weigh};
 use crate::real::pi;
 use crate::rotation::{log_so3, mul3_bt};
 use crate::selection::{Emit, Horizon, Rollout, SelectionContext};
@@ -50,20 +55,13 @@ pub fn project_point<V: Vector>(
         if let Some(u) = commands.get(i) {
             let mut r = Rollout::new(*p0, *x0);
             r.start(ctx, u, p0, x0);
-            match end {
-                Some(e) => r.set_result(e.p, e.p_short, e.state),
-                None => {
-                    let mut budget = u32::MAX;
-                    r.advance(ctx, horizon, &mut budget);
-                }
-            }
+            r.set_result(end.p, end.p_short, end.state);
             emit(i, &r);
         }
     })
 }
 
-/// Runs the lanes and hands each rollout's end to `emit` with its index
-/// (`None`: the lanes did not run it, the scalar rollout is to be run).
+/// Runs the lanes and hands each rollout's end to `emit` with its index.
 /// False, with nothing emitted, when the scene is not supported.
 #[inline(always)]
 fn project_with<V: Vector>(
@@ -72,7 +70,7 @@ fn project_with<V: Vector>(
     x0: &Pose<f64>,
     horizon: Horizon,
     commands: &[Command<f64>],
-    mut emit: impl FnMut(usize, Option<&Projected>),
+    mut emit: impl FnMut(usize, &Projected),
 ) -> bool {
     let Some(scene) = Scene::new(ctx, p0, x0) else {
         return false;
@@ -121,11 +119,8 @@ pub fn project<V: Vector>(
         return false;
     }
     project_with::<V>(ctx, p0, x0, horizon, commands, |i, end| {
-        if let (Some(o), Some(u)) = (out.get_mut(i), commands.get(i)) {
-            *o = match end {
-                Some(e) => *e,
-                None => scalar_rollout(ctx, p0, x0, horizon, u),
-            };
+        if let Some(o) = out.get_mut(i) {
+            *o = *end;
         }
     })
 }
@@ -179,6 +174,9 @@ struct Scene {
     /// command keeps the orientation bit for bit, so the scalar rollout's
     /// cache holds these for the whole horizon.
     goal_log: [[f64; 3]; MAX_GOALS],
+    /// SE(3) goal orientations, row by row, for the log maps of a rotating
+    /// rollout.
+    goal_rot: [[[f64; 3]; 3]; MAX_GOALS],
     /// The start pose: translation, SE(2) heading, SE(3) orientation.
     x_pos: [f64; 3],
     x_heading: f64,
@@ -199,7 +197,24 @@ struct Held<V> {
     seen_norm: V,
     /// `u dt`, the translational part and the SE(2) heading.
     displacement: [V; 3],
+    /// SE(3): `exp([w] dt)`, set in a batch of rotating commands only.
+    turn: Mat3<V>,
 }
+
+/// Where the lanes' rollouts end.
+struct LaneEnd<V> {
+    p: [V; MAX_GOALS],
+    p_short: [V; MAX_GOALS],
+    pos: [V; 3],
+    heading: V,
+    /// The SE(3) orientation of a rotating batch (a translation keeps the
+    /// start's).
+    rotation: Option<Mat3<V>>,
+}
+
+/// The most command indices a batch collects before it is run (at least
+/// the widest lane type's 8 lanes; a batch of more is run in turn).
+const MAX_BATCH: usize = 16;
 
 /// The per-goal evidence of one period, lane by lane.
 struct LaneEvidence<V> {
@@ -229,6 +244,7 @@ impl Scene {
             goal_pos: [[0.0; 3]; MAX_GOALS],
             goal_heading: [0.0; MAX_GOALS],
             goal_log: [[0.0; 3]; MAX_GOALS],
+            goal_rot: [[[0.0; 3]; 3]; MAX_GOALS],
             x_pos: [0.0; 3],
             x_heading: 0.0,
             x_rotation: Matrix3::identity(),
@@ -255,8 +271,9 @@ impl Scene {
             .goal_pos
             .iter_mut()
             .zip(scene.goal_heading.iter_mut())
-            .zip(scene.goal_log.iter_mut());
-        for (((pos, heading), log), g) in slots.zip(ctx.goals.poses()) {
+            .zip(scene.goal_log.iter_mut())
+            .zip(scene.goal_rot.iter_mut());
+        for ((((pos, heading), log), rot), g) in slots.zip(ctx.goals.poses()) {
             match g {
                 Pose::R2(p) => copy(pos, p.as_slice()),
                 Pose::R3(p) => copy(pos, p.as_slice()),
@@ -269,6 +286,7 @@ impl Scene {
                 }
                 Pose::Se3 { position, rotation } => {
                     copy(pos, position.as_slice());
+                    *rot = core::array::from_fn(|i| core::array::from_fn(|j| rotation[(i, j)]));
                     let w = log_so3(&mul3_bt(rotation, &scene.x_rotation));
                     copy(log, w.as_slice());
                     if let Some(wt) = &scene.weights {
@@ -283,52 +301,103 @@ impl Scene {
     }
 
     /// Every rollout, `V::LANES` at a time, each handed to `emit` with its
-    /// index; `D` is the space's dimension count.
+    /// index; `D` is the space's dimension count. In SE(3) the
+    /// translational commands are batched first, then the rotating ones.
     #[inline(always)]
     fn run<V: Vector, const D: usize>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
         horizon: Horizon,
         commands: &[Command<f64>],
-        emit: &mut impl FnMut(usize, Option<&Projected>),
+        emit: &mut impl FnMut(usize, &Projected),
     ) {
-        let lanes = V::LANES.max(1);
-        for (c, chunk) in commands.chunks(lanes).enumerate() {
-            let base = c * lanes;
-            // Lanes beyond the commands (a partial batch) and lanes of
-            // commands the scalar code projects hold a copy of one that the
-            // lanes run; their results are dropped.
-            let runs = |u: &Command<f64>| self.space != Space::Se3 || !turns(u, ctx.dt);
-            let Some(pad) = chunk.iter().find(|u| runs(u)) else {
-                for i in 0..chunk.len() {
-                    emit(base + i, None);
-                }
+        let se3 = self.space == Space::Se3;
+        // No closures here: a closure is compiled out of line, for the
+        // baseline target, where the caller's wider vector unit is lost.
+        let mut from = 0;
+        loop {
+            let (batch, k) = next_batch(commands, &mut from, ctx.dt, se3, false);
+            let Some(indices) = batch.get(..k).filter(|b| !b.is_empty()) else {
+                break;
+            };
+            self.batch::<V, D, false>(ctx, horizon, commands, indices, emit);
+        }
+        if se3 {
+            self.run_turning::<V>(ctx, horizon, commands, emit);
+        }
+    }
+
+    /// The SE(3) commands with a rotational part, `V::LANES` at a time.
+    #[inline(always)]
+    fn run_turning<V: Vector>(
+        &self,
+        ctx: &SelectionContext<'_, f64, PointRobot>,
+        horizon: Horizon,
+        commands: &[Command<f64>],
+        emit: &mut impl FnMut(usize, &Projected),
+    ) {
+        let mut from = 0;
+        loop {
+            let (batch, k) = next_batch(commands, &mut from, ctx.dt, true, true);
+            let Some(indices) = batch.get(..k).filter(|b| !b.is_empty()) else {
+                break;
+            };
+            self.batch::<V, 6, true>(ctx, horizon, commands, indices, emit);
+        }
+    }
+
+    /// The rollouts of the commands at `indices` (at most `V::LANES` are
+    /// run together; more are run in turn): each handed to `emit`. `TURN`:
+    /// they all rotate (SE(3), `D = 6`), none otherwise.
+    #[inline(always)]
+    fn batch<V: Vector, const D: usize, const TURN: bool>(
+        &self,
+        ctx: &SelectionContext<'_, f64, PointRobot>,
+        horizon: Horizon,
+        commands: &[Command<f64>],
+        indices: &[usize],
+        emit: &mut impl FnMut(usize, &Projected),
+    ) {
+        for lanes in indices.chunks(V::LANES.max(1)) {
+            let command = |l: usize| lanes.get(l).and_then(|&i| commands.get(i));
+            // Lanes beyond the batch hold a copy of its first command;
+            // their results are dropped.
+            let Some(pad) = command(0) else {
                 continue;
             };
-            let lane_command = |l: usize| match chunk.get(l) {
-                Some(u) if runs(u) => u,
-                _ => pad,
-            };
-            let held = self.held::<V>(ctx, &lane_command);
-            let (p, p_short, pos, heading) = self.advance::<V, D>(ctx, horizon, &held);
-            for (l, u) in chunk.iter().enumerate() {
-                if !runs(u) {
-                    emit(base + l, None);
-                    continue;
-                }
-                let p_l = GoalDistribution::from_lanes(lane_array(&p, l), self.n);
-                let p_short_l = GoalDistribution::from_lanes(lane_array(&p_short, l), self.n);
-                let x = |k: usize| pos.get(k).map_or(0.0, |v| v.lane(l));
+            let lane_command = |l: usize| command(l).unwrap_or(pad);
+            let held = self.held::<V, TURN>(ctx, &lane_command);
+            let end = self.advance::<V, D, TURN>(ctx, horizon, &held);
+            for (l, &i) in lanes.iter().enumerate() {
+                let p_l = GoalDistribution::from_lanes(lane_array(&end.p, l), self.n);
+                let p_short_l = GoalDistribution::from_lanes(lane_array(&end.p_short, l), self.n);
+                let x = |k: usize| end.pos.get(k).map_or(0.0, |v| v.lane(l));
                 let state = match self.space {
                     Space::R2 => Pose::R2(Vector2::new(x(0), x(1))),
                     Space::R3 => Pose::R3(Vector3::new(x(0), x(1), x(2))),
                     Space::Se2 => Pose::Se2 {
                         position: Vector2::new(x(0), x(1)),
-                        heading: heading.lane(l),
+                        heading: end.heading.lane(l),
                     },
                     Space::Se3 => Pose::Se3 {
                         position: Vector3::new(x(0), x(1), x(2)),
-                        rotation: self.x_rotation,
+                        rotation: match &end.rotation {
+                            Some(r) => {
+                                let e = |i: usize, j: usize| r[i][j].lane(l);
+                                Matrix3::new(
+                                    e(0, 0),
+                                    e(0, 1),
+                                    e(0, 2),
+                                    e(1, 0),
+                                    e(1, 1),
+                                    e(1, 2),
+                                    e(2, 0),
+                                    e(2, 1),
+                                    e(2, 2),
+                                )
+                            }
+                            None => self.x_rotation,
+                        },
                     },
                 };
                 let end = Projected {
@@ -336,14 +405,15 @@ impl Scene {
                     p_short: p_short_l,
                     state,
                 };
-                emit(base + l, Some(&end));
+                emit(i, &end);
             }
         }
     }
 
-    /// The lanes' commands as `Rollout::start` prepares them.
+    /// The lanes' commands as `Rollout::start` prepares them, with their
+    /// turns (`HeldCommand`'s `exp([w] dt)`) when `TURN`.
     #[inline(always)]
-    fn held<'c, V: Vector>(
+    fn held<'c, V: Vector, const TURN: bool>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
         command: &impl Fn(usize) -> &'c Command<f64>,
@@ -353,6 +423,7 @@ impl Scene {
             seen: [zero; MAX_DIMS],
             seen_norm: zero,
             displacement: [zero; 3],
+            turn: [[zero; 3]; 3],
         };
         for l in 0..V::LANES {
             let u = command(l);
@@ -369,29 +440,45 @@ impl Scene {
             for (d, &uk) in held.displacement.iter_mut().zip(u.iter()) {
                 *d = d.with_lane(l, uk * ctx.dt);
             }
+            if TURN {
+                // Every command of a turning batch turns, so `turn` is set.
+                let h = HeldCommand::new(u, ctx.dt);
+                let e = h.turn().copied().unwrap_or_else(Matrix3::identity);
+                for (i, row) in held.turn.iter_mut().enumerate() {
+                    for (j, x) in row.iter_mut().enumerate() {
+                        *x = x.with_lane(l, e[(i, j)]);
+                    }
+                }
+            }
         }
         held
     }
 
     /// The horizon's periods: the final and the short distributions, the
-    /// final translation and SE(2) heading.
-    #[allow(clippy::type_complexity)]
+    /// final translation, SE(2) heading and (when `TURN`) SE(3) orientation.
     #[inline(always)]
-    fn advance<V: Vector, const D: usize>(
+    fn advance<V: Vector, const D: usize, const TURN: bool>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
         horizon: Horizon,
         held: &Held<V>,
-    ) -> ([V; MAX_GOALS], [V; MAX_GOALS], [V; 3], V) {
+    ) -> LaneEnd<V> {
         let mut p = self.p0.map(V::splat);
         let mut pos = self.x_pos.map(V::splat);
         let mut heading = V::splat(self.x_heading);
+        let r0 = self.x_rotation;
+        let mut rotation: Mat3<V> =
+            core::array::from_fn(|i| core::array::from_fn(|j| V::splat(r0[(i, j)])));
+        let mut logs = [[V::splat(0.0); 3]; MAX_GOALS];
         let mut p_short = p;
         // `Rollout::advance` steps before it checks the horizon: a zero
         // `long` still runs one period, and a `short` it never reaches
         // keeps the start.
         for s in 1..=horizon.long.max(1) {
-            let ev = self.evidence::<V, D>(&pos, heading, held);
+            if TURN {
+                self.logs_at(&rotation, &mut logs);
+            }
+            let ev = self.evidence::<V, D>(&pos, heading, TURN.then_some(&logs), held);
             p = self.update(ctx, &p, &ev);
             for (x, &d) in pos.iter_mut().zip(held.displacement.iter()) {
                 *x = *x + d;
@@ -399,11 +486,35 @@ impl Scene {
             if self.space == Space::Se2 {
                 heading = wrap_angle(heading + held.displacement[2]);
             }
+            if TURN {
+                rotation = orthonormalise(&mul3(&held.turn, &rotation));
+            }
             if s == horizon.short {
                 p_short = p;
             }
         }
-        (p, p_short, pos, heading)
+        LaneEnd {
+            p,
+            p_short,
+            pos,
+            heading,
+            rotation: TURN.then_some(rotation),
+        }
+    }
+
+    /// Every goal's log map at the lanes' orientations (`log_so3` of the
+    /// goal's orientation times the transpose of the lane's), weighted as
+    /// the evidence sees it.
+    #[inline(always)]
+    fn logs_at<V: Vector>(&self, rotation: &Mat3<V>, logs: &mut [[V; 3]; MAX_GOALS]) {
+        for (l, g) in logs.iter_mut().zip(&self.goal_rot).take(self.n) {
+            *l = lane_log_so3(&lane_mul3_bt(g, rotation));
+            if let Some(wt) = &self.weights {
+                for (x, &wk) in l.iter_mut().zip(wt.iter().skip(3)) {
+                    *x = *x * V::splat(wk);
+                }
+            }
+        }
     }
 
     /// `GoalSet::deltas_from_cached`, `weigh` and
@@ -413,6 +524,7 @@ impl Scene {
         &self,
         pos: &[V; 3],
         heading: V,
+        logs: Option<&[[V; 3]; MAX_GOALS]>,
         held: &Held<V>,
     ) -> LaneEvidence<V> {
         let zero = V::splat(0.0);
@@ -431,13 +543,14 @@ impl Scene {
             .goal_pos
             .iter()
             .zip(self.goal_heading.iter())
-            .zip(self.goal_log.iter());
+            .zip(self.goal_log.iter())
+            .enumerate();
         let slots = ev
             .cos
             .iter_mut()
             .zip(ev.has_cos.iter_mut())
             .zip(ev.distance.iter_mut());
-        for (((c, has), dist), ((gp, &gh), gl)) in slots.zip(goals).take(self.n) {
+        for (((c, has), dist), (i, ((gp, &gh), gl))) in slots.zip(goals).take(self.n) {
             let mut delta = [zero; D];
             for ((d, &g), &x) in delta
                 .iter_mut()
@@ -453,15 +566,25 @@ impl Scene {
                         *d = wrap_angle(V::splat(gh) - heading);
                     }
                 }
-                Space::Se3 => {
-                    for (d, &w) in delta.iter_mut().skip(3).zip(gl.iter()) {
-                        *d = V::splat(w);
+                Space::Se3 => match logs.and_then(|l| l.get(i)) {
+                    // A rotating rollout's, at its orientation now.
+                    Some(lane_log) => {
+                        for (d, &w) in delta.iter_mut().skip(3).zip(lane_log.iter()) {
+                            *d = w;
+                        }
                     }
-                }
+                    // A translation's: the start's.
+                    None => {
+                        for (d, &w) in delta.iter_mut().skip(3).zip(gl.iter()) {
+                            *d = V::splat(w);
+                        }
+                    }
+                },
                 Space::R2 | Space::R3 => {}
             }
             if let Some(w) = &self.weights {
-                // The SE(3) rotational part was weighted once, at the start.
+                // The SE(3) rotational part is weighted already (once, at
+                // the start, or in `logs_at`).
                 let n_weighted = if self.space == Space::Se3 { 3 } else { D };
                 for (d, &wk) in delta.iter_mut().zip(w.iter()).take(n_weighted) {
                     *d = *d * V::splat(wk);
@@ -661,10 +784,39 @@ impl Scene {
     }
 }
 
+/// The indices of the next commands from `*from` on (at most
+/// [`MAX_BATCH`], and how many) that rotate in SE(3) (`turning`) or do not,
+/// with `*from` moved past the last one looked at.
+#[inline(always)]
+fn next_batch(
+    commands: &[Command<f64>],
+    from: &mut usize,
+    dt: f64,
+    se3: bool,
+    turning: bool,
+) -> ([usize; MAX_BATCH], usize) {
+    let mut batch = [0usize; MAX_BATCH];
+    let mut k = 0;
+    while let Some(u) = commands.get(*from) {
+        if (se3 && turns(u, dt)) == turning
+            && let Some(b) = batch.get_mut(k)
+        {
+            *b = *from;
+            k += 1;
+        }
+        *from += 1;
+        if k == MAX_BATCH {
+            break;
+        }
+    }
+    (batch, k)
+}
+
 /// Whether `HeldCommand::new` gives `u` a rotation (`turn` is set unless
 /// `w dt` is zero).
+#[inline(always)]
 fn turns(u: &Command<f64>, dt: f64) -> bool {
-    u.iter().skip(3).take(3).any(|&w| w * dt != 0.0)
+    u[3] * dt != 0.0 || u[4] * dt != 0.0 || u[5] * dt != 0.0
 }
 
 /// `real::wrap_angle`, lane by lane. Its last resort (the remainder in

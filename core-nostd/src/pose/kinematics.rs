@@ -52,6 +52,13 @@ impl<R: Real> HeldCommand<R> {
         self.dt
     }
 
+    /// `exp([w] dt)`, none when `w dt` is zero (the lane-wise projection
+    /// turns its lanes by it).
+    #[cfg(feature = "lanes")]
+    pub(crate) fn turn(&self) -> Option<&Matrix3<R>> {
+        self.turn.as_ref()
+    }
+
     /// Holds `u` for periods of `dt` (the fields are private so that the
     /// precomputed parts always match them).
     pub fn new(u: &Command<R>, dt: R) -> Self {
