@@ -475,10 +475,14 @@ impl Scene {
         // `long` still runs one period, and a `short` it never reaches
         // keeps the start.
         for s in 1..=horizon.long.max(1) {
-            if TURN {
+            // The first period is at the start orientation, whose log maps
+            // the scene holds (the same bits: `logs_at` is `log_so3` lane
+            // by lane).
+            let turned = TURN && s > 1;
+            if turned {
                 self.logs_at(&rotation, &mut logs);
             }
-            let ev = self.evidence::<V, D>(&pos, heading, TURN.then_some(&logs), held);
+            let ev = self.evidence::<V, D>(&pos, heading, turned.then_some(&logs), held);
             p = self.update(ctx, &p, &ev);
             for (x, &d) in pos.iter_mut().zip(held.displacement.iter()) {
                 *x = *x + d;

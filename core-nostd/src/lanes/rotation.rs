@@ -112,8 +112,31 @@ pub(crate) fn log_so3<V: Vector>(r: &Mat3<V>) -> [V; 3] {
     let k = small.select(series, generic);
     let direct = v.map(|x| x * k);
 
-    // Near pi: the axis from the column of the largest diagonal entry
-    // (the first of equals, as the scalar loop's strict `>` keeps it).
+    let generic_range = theta.simd_lt(V::splat(3.0));
+    // Near pi (computed only when a lane needs it; the other lanes'
+    // values are dropped either way).
+    let near_pi = if (!generic_range).any() {
+        near_pi_axis(r, &v, c, theta)
+    } else {
+        [zero; 3]
+    };
+    let mut w = [zero; 3];
+    for ((wi, &di), &pi) in w.iter_mut().zip(&direct).zip(&near_pi) {
+        *wi = generic_range.select(di, pi);
+    }
+    let all_finite = finite(w[0]) & finite(w[1]) & finite(w[2]);
+    let keep = inputs_ok & all_finite;
+    w.map(|x| keep.select(x, zero))
+}
+
+/// `log_so3`'s angles from 3 to `pi`: the axis from the column of the
+/// largest diagonal entry of `r` (the first of equals, as the scalar loop's
+/// strict `>` keeps it), signed by the antisymmetric part `v`, times
+/// `theta`; zero where that column vanishes.
+#[inline(always)]
+fn near_pi_axis<V: Vector>(r: &Mat3<V>, v: &[V; 3], c: V, theta: V) -> [V; 3] {
+    let zero = V::splat(0.0);
+    let half = V::splat(0.5);
     let d = [r[0][0], r[1][1], r[2][2]];
     let one_over_zero = d[1].simd_gt(d[0]);
     let d01 = one_over_zero.select(d[1], d[0]);
@@ -131,16 +154,7 @@ pub(crate) fn log_so3<V: Vector>(r: &Mat3<V>) -> [V; 3] {
     let n = dot3(&a, &a).sqrt();
     let axis_ok = n.simd_gt(zero) | n.is_nan();
     let a = a.map(|x| x / n);
-    let flip = dot3(&a, &v).simd_lt(zero);
+    let flip = dot3(&a, v).simd_lt(zero);
     let a = a.map(|x| flip.select(-x, x));
-    let near_pi = a.map(|x| axis_ok.select(x * theta, zero));
-
-    let generic_range = theta.simd_lt(V::splat(3.0));
-    let mut w = [zero; 3];
-    for ((wi, &di), &pi) in w.iter_mut().zip(&direct).zip(&near_pi) {
-        *wi = generic_range.select(di, pi);
-    }
-    let all_finite = finite(w[0]) & finite(w[1]) & finite(w[2]);
-    let keep = inputs_ok & all_finite;
-    w.map(|x| keep.select(x, zero))
+    a.map(|x| axis_ok.select(x * theta, zero))
 }

@@ -135,17 +135,24 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 return;
             }
             let pose = ctx.kinematics.pose(at.x0);
+            let prefix = KeyPrefix::new(at, &pose);
             // The rollouts not found, projected together afterwards.
             let mut missing = [0usize; BATCH];
             let mut missing_commands = [Command::<R>::zeros(); BATCH];
+            let mut missing_keys = [[0u64; KEY_WORDS]; BATCH];
             let mut n = 0;
             for (i, u) in commands.iter().enumerate() {
-                if let Some(found) = memo.rollouts.get(&key(at, &pose, u, horizon)) {
+                let k = prefix.key(u, horizon);
+                if let Some(found) = memo.rollouts.get(&k) {
                     emit(i, found);
-                } else if let (Some(m), Some(c)) = (missing.get_mut(n), missing_commands.get_mut(n))
-                {
+                } else if let (Some(m), Some(c), Some(mk)) = (
+                    missing.get_mut(n),
+                    missing_commands.get_mut(n),
+                    missing_keys.get_mut(n),
+                ) {
                     *m = i;
                     *c = *u;
+                    *mk = k;
                     n += 1;
                 }
             }
@@ -158,8 +165,8 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 horizon,
                 &missing_commands[..n],
                 &mut |j, r| {
-                    if let (Some(&i), Some(u)) = (missing.get(j), missing_commands.get(j)) {
-                        rollouts.insert(key(at, &pose, u, horizon), *r);
+                    if let (Some(&i), Some(k)) = (missing.get(j), missing_keys.get(j)) {
+                        rollouts.insert(*k, *r);
                         emit(i, r);
                     }
                 },
@@ -220,31 +227,49 @@ fn project_point<R: Real, K: Kinematics<R>>(
     Serial.project(ctx, at, horizon, commands, emit);
 }
 
-fn key<R: Real>(
-    at: &Snapshot<'_, R, impl Copy>,
-    pose: &Pose<R>,
-    u: &Command<R>,
-    horizon: Horizon,
-) -> Key {
-    let mut k = [0u64; KEY_WORDS];
-    let words = [at.p0.len() as u64].into_iter().chain(
-        at.p0
-            .probabilities()
-            .iter()
-            .copied()
-            .chain(pose_words(pose))
-            .map(Real::to_bits64),
-    );
-    let words = words
-        .chain(u.iter().map(|x| x.to_bits64()))
-        .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
-    for (slot, w) in k.iter_mut().zip(words) {
-        *slot = w;
+/// The words every key of one snapshot shares: the length of `p`, `p`
+/// and the pose; a command's key adds the command and the horizon after
+/// them.
+struct KeyPrefix {
+    words: Key,
+    /// Where the command's words start.
+    len: usize,
+}
+
+impl KeyPrefix {
+    fn new<R: Real>(at: &Snapshot<'_, R, impl Copy>, pose: &Pose<R>) -> Self {
+        let mut words = [0u64; KEY_WORDS];
+        let snapshot = [at.p0.len() as u64].into_iter().chain(
+            at.p0
+                .probabilities()
+                .iter()
+                .copied()
+                .chain(pose_words(pose))
+                .map(Real::to_bits64),
+        );
+        let mut len = 0;
+        for (slot, w) in words.iter_mut().zip(snapshot) {
+            *slot = w;
+            len += 1;
+        }
+        Self { words, len }
     }
-    // The length of `p` comes first, and the context fixes the space (so
-    // the pose's word count): every word has a fixed position, and two
-    // keys are equal only when the rollouts' inputs are.
-    k
+
+    /// The key of `u` held for `horizon` from this snapshot. The length of
+    /// `p` comes first, and the context fixes the space (so the pose's
+    /// word count): every word has a fixed position, and two keys are
+    /// equal only when the rollouts' inputs are.
+    fn key<R: Real>(&self, u: &Command<R>, horizon: Horizon) -> Key {
+        let mut k = self.words;
+        let tail = u
+            .iter()
+            .map(|x| x.to_bits64())
+            .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
+        for (slot, w) in k.iter_mut().skip(self.len).zip(tail) {
+            *slot = w;
+        }
+        k
+    }
 }
 
 /// The pose's numbers in a fixed order.
