@@ -139,20 +139,15 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
             // The rollouts not found, projected together afterwards.
             let mut missing = [0usize; BATCH];
             let mut missing_commands = [Command::<R>::zeros(); BATCH];
-            let mut missing_keys = [[0u64; KEY_WORDS]; BATCH];
             let mut n = 0;
             for (i, u) in commands.iter().enumerate() {
                 let k = prefix.key(u, horizon);
                 if let Some(found) = memo.rollouts.get(&k) {
                     emit(i, found);
-                } else if let (Some(m), Some(c), Some(mk)) = (
-                    missing.get_mut(n),
-                    missing_commands.get_mut(n),
-                    missing_keys.get_mut(n),
-                ) {
+                } else if let (Some(m), Some(c)) = (missing.get_mut(n), missing_commands.get_mut(n))
+                {
                     *m = i;
                     *c = *u;
-                    *mk = k;
                     n += 1;
                 }
             }
@@ -165,8 +160,10 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 horizon,
                 &missing_commands[..n],
                 &mut |j, r| {
-                    if let (Some(&i), Some(k)) = (missing.get(j), missing_keys.get(j)) {
-                        rollouts.insert(*k, *r);
+                    // Rebuilt rather than kept: a key is the shared words
+                    // and seven more, cheaper than a zeroed array of them.
+                    if let (Some(&i), Some(u)) = (missing.get(j), missing_commands.get(j)) {
+                        rollouts.insert(prefix.key(u, horizon), *r);
                         emit(i, r);
                     }
                 },
