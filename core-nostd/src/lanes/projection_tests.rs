@@ -438,6 +438,23 @@ fn edge_horizons() {
     }
 }
 
+/// More commands than one batch collects (16), translations and SE(3)
+/// rotations interleaved: every rollout comes back, each the scalar one.
+#[test]
+fn more_commands_than_a_batch() {
+    for seed in 0..300 {
+        let mut case = random_case(seed, &ALL_SPACES, None);
+        let base = case.commands.clone();
+        let n = 17 + (seed as usize % 24);
+        case.commands = (0..n)
+            .map(|i| base[i % base.len()] * (1.0 + (i / base.len()) as f64 * 0.25))
+            .collect();
+        if let Err(e) = case.check() {
+            panic!("{e}\n{case:?}");
+        }
+    }
+}
+
 /// A context the lanes do not run is refused, with nothing emitted.
 #[test]
 fn unsupported_is_refused() {

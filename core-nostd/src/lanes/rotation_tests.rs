@@ -160,7 +160,7 @@ fn matrices_that_are_not_rotations() {
         // Columns that vanish under Gram-Schmidt.
         Matrix3::new(1.0, 2.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0),
         Matrix3::new(5e-324, 0.0, 0.0, 0.0, 5e-324, 0.0, 0.0, 0.0, 5e-324),
-        // Near pi with a zero symmetric column: the vanishing axis.
+        // A scaled -I: tied diagonal entries, trace beyond a rotation's.
         Matrix3::new(-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0) * 1.5,
     ];
     for chunk in ms.chunks(3) {
