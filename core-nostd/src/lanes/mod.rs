@@ -5,7 +5,8 @@
 //! projection on the host, in which several rollouts of the selection's
 //! projection run side by side in the lanes of one SIMD register, and that
 //! projection for the point robots ([`project_point`], [`project`], in
-//! `projection`), bit for bit the scalar rollouts'. A host reaches it
+//! `projection`, with the SO(3) operations of SE(3)'s rotating rollouts in
+//! `rotation`), bit for bit the scalar rollouts'. A host reaches it
 //! through a [`Projector`](crate::selection::Projector): host-sim's runs it
 //! on the widest vector unit it finds at run time.
 //!
