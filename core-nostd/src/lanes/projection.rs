@@ -13,8 +13,11 @@
 //! period, so its rollout recomputes every goal's log map each period and
 //! composes the orientation with the held turn (the lane-wise SO(3) code in
 //! `rotation`); a translational one keeps the log maps of the start, as the
-//! scalar code's cache does. The two kinds are batched apart, so that a
-//! batch of translations never pays for the rotations.
+//! scalar code's cache does. Each window of up to 16 commands is ordered
+//! translations first, so that few lane batches hold a rotating command; in
+//! one that does, a translation's lane keeps its orientation bit for bit
+//! (and so its log maps), and a batch of translations only never pays for
+//! the rotations.
 //!
 //! One case leaves the lanes: a normalisation whose sum overflows (it
 //! cannot with validated parameters and a finite scene, but the scalar code
@@ -197,8 +200,10 @@ struct Held<V> {
     seen_norm: V,
     /// `u dt`, the translational part and the SE(2) heading.
     displacement: [V; 3],
-    /// SE(3): `exp([w] dt)`, set in a batch of rotating commands only.
+    /// SE(3): `exp([w] dt)`, set in a batch with rotating commands only.
     turn: Mat3<V>,
+    /// Mask: the lane's command turns (`turn` applies).
+    turning: V,
 }
 
 /// Where the lanes' rollouts end.
@@ -301,8 +306,10 @@ impl Scene {
     }
 
     /// Every rollout, `V::LANES` at a time, each handed to `emit` with its
-    /// index; `D` is the space's dimension count. In SE(3) the
-    /// translational commands are batched first, then the rotating ones.
+    /// index; `D` is the space's dimension count. In SE(3) each window of
+    /// commands is ordered translations first, so that as few lane batches
+    /// as possible hold a rotating command (whose batch turns its lanes and
+    /// recomputes the log maps every period).
     #[inline(always)]
     fn run<V: Vector, const D: usize>(
         &self,
@@ -312,103 +319,88 @@ impl Scene {
         emit: &mut impl FnMut(usize, &Projected),
     ) {
         let se3 = self.space == Space::Se3;
-        // The batches are run from a loop, not from a closure: a closure
+        // The batches are run from loops, not from a closure: a closure
         // holding a whole batch's projection is too big to be inlined, and
         // out of line it is compiled for the baseline target, losing the
         // caller's wider vector unit (measured: R2 30 % slower).
         let mut from = 0;
         loop {
-            let (batch, k) = next_batch(commands, &mut from, ctx.dt, se3, false);
-            let Some(indices) = batch.get(..k).filter(|b| !b.is_empty()) else {
+            let (window, k) = next_window(commands, &mut from, ctx.dt, se3);
+            let Some(indices) = window.get(..k).filter(|w| !w.is_empty()) else {
                 break;
             };
-            self.batch::<V, D, false>(ctx, horizon, commands, indices, emit);
-        }
-        if se3 {
-            self.run_turning::<V>(ctx, horizon, commands, emit);
+            for lanes in indices.chunks(V::LANES.max(1)) {
+                let mut turning = false;
+                for &i in lanes {
+                    turning |= se3 && commands.get(i).is_some_and(|u| turns(u, ctx.dt));
+                }
+                if turning {
+                    self.batch::<V, 6, true>(ctx, horizon, commands, lanes, emit);
+                } else {
+                    self.batch::<V, D, false>(ctx, horizon, commands, lanes, emit);
+                }
+            }
         }
     }
 
-    /// The SE(3) commands with a rotational part, `V::LANES` at a time.
-    #[inline(always)]
-    fn run_turning<V: Vector>(
-        &self,
-        ctx: &SelectionContext<'_, f64, PointRobot>,
-        horizon: Horizon,
-        commands: &[Command<f64>],
-        emit: &mut impl FnMut(usize, &Projected),
-    ) {
-        let mut from = 0;
-        loop {
-            let (batch, k) = next_batch(commands, &mut from, ctx.dt, true, true);
-            let Some(indices) = batch.get(..k).filter(|b| !b.is_empty()) else {
-                break;
-            };
-            self.batch::<V, 6, true>(ctx, horizon, commands, indices, emit);
-        }
-    }
-
-    /// The rollouts of the commands at `indices` (at most `V::LANES` are
-    /// run together; more are run in turn): each handed to `emit`. `TURN`:
-    /// they all rotate (SE(3), `D = 6`), none otherwise.
+    /// The rollouts of the commands at `lanes` (at most `V::LANES`), each
+    /// handed to `emit`. `TURN` (SE(3), `D = 6`): some of them rotate.
     #[inline(always)]
     fn batch<V: Vector, const D: usize, const TURN: bool>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
         horizon: Horizon,
         commands: &[Command<f64>],
-        indices: &[usize],
+        lanes: &[usize],
         emit: &mut impl FnMut(usize, &Projected),
     ) {
-        for lanes in indices.chunks(V::LANES.max(1)) {
-            let command = |l: usize| lanes.get(l).and_then(|&i| commands.get(i));
-            // Lanes beyond the batch hold a copy of its first command;
-            // their results are dropped.
-            let Some(pad) = command(0) else {
-                continue;
+        let command = |l: usize| lanes.get(l).and_then(|&i| commands.get(i));
+        // Lanes beyond the batch hold a copy of its first command; their
+        // results are dropped.
+        let Some(pad) = command(0) else {
+            return;
+        };
+        let lane_command = |l: usize| command(l).unwrap_or(pad);
+        let held = self.held::<V, TURN>(ctx, &lane_command);
+        let end = self.advance::<V, D, TURN>(ctx, horizon, &held);
+        for (l, &i) in lanes.iter().enumerate().take(V::LANES) {
+            let p_l = GoalDistribution::from_lanes(lane_array(&end.p, l), self.n);
+            let p_short_l = GoalDistribution::from_lanes(lane_array(&end.p_short, l), self.n);
+            let x = |k: usize| end.pos.get(k).map_or(0.0, |v| v.lane(l));
+            let state = match self.space {
+                Space::R2 => Pose::R2(Vector2::new(x(0), x(1))),
+                Space::R3 => Pose::R3(Vector3::new(x(0), x(1), x(2))),
+                Space::Se2 => Pose::Se2 {
+                    position: Vector2::new(x(0), x(1)),
+                    heading: end.heading.lane(l),
+                },
+                Space::Se3 => Pose::Se3 {
+                    position: Vector3::new(x(0), x(1), x(2)),
+                    rotation: match &end.rotation {
+                        Some(r) => {
+                            let e = |i: usize, j: usize| r[i][j].lane(l);
+                            Matrix3::new(
+                                e(0, 0),
+                                e(0, 1),
+                                e(0, 2),
+                                e(1, 0),
+                                e(1, 1),
+                                e(1, 2),
+                                e(2, 0),
+                                e(2, 1),
+                                e(2, 2),
+                            )
+                        }
+                        None => self.x_rotation,
+                    },
+                },
             };
-            let lane_command = |l: usize| command(l).unwrap_or(pad);
-            let held = self.held::<V, TURN>(ctx, &lane_command);
-            let end = self.advance::<V, D, TURN>(ctx, horizon, &held);
-            for (l, &i) in lanes.iter().enumerate() {
-                let p_l = GoalDistribution::from_lanes(lane_array(&end.p, l), self.n);
-                let p_short_l = GoalDistribution::from_lanes(lane_array(&end.p_short, l), self.n);
-                let x = |k: usize| end.pos.get(k).map_or(0.0, |v| v.lane(l));
-                let state = match self.space {
-                    Space::R2 => Pose::R2(Vector2::new(x(0), x(1))),
-                    Space::R3 => Pose::R3(Vector3::new(x(0), x(1), x(2))),
-                    Space::Se2 => Pose::Se2 {
-                        position: Vector2::new(x(0), x(1)),
-                        heading: end.heading.lane(l),
-                    },
-                    Space::Se3 => Pose::Se3 {
-                        position: Vector3::new(x(0), x(1), x(2)),
-                        rotation: match &end.rotation {
-                            Some(r) => {
-                                let e = |i: usize, j: usize| r[i][j].lane(l);
-                                Matrix3::new(
-                                    e(0, 0),
-                                    e(0, 1),
-                                    e(0, 2),
-                                    e(1, 0),
-                                    e(1, 1),
-                                    e(1, 2),
-                                    e(2, 0),
-                                    e(2, 1),
-                                    e(2, 2),
-                                )
-                            }
-                            None => self.x_rotation,
-                        },
-                    },
-                };
-                let end = Projected {
-                    p: p_l,
-                    p_short: p_short_l,
-                    state,
-                };
-                emit(i, &end);
-            }
+            let end = Projected {
+                p: p_l,
+                p_short: p_short_l,
+                state,
+            };
+            emit(i, &end);
         }
     }
 
@@ -426,6 +418,7 @@ impl Scene {
             seen_norm: zero,
             displacement: [zero; 3],
             turn: [[zero; 3]; 3],
+            turning: zero,
         };
         for l in 0..V::LANES {
             let u = command(l);
@@ -443,12 +436,15 @@ impl Scene {
                 *d = d.with_lane(l, uk * ctx.dt);
             }
             if TURN {
-                // Every command of a turning batch turns, so `turn` is set.
+                // A translation's lane keeps its orientation (`turning`
+                // clear); its `turn` is never applied.
                 let h = HeldCommand::new(u, ctx.dt);
-                let e = h.turn().copied().unwrap_or_else(Matrix3::identity);
-                for (i, row) in held.turn.iter_mut().enumerate() {
-                    for (j, x) in row.iter_mut().enumerate() {
-                        *x = x.with_lane(l, e[(i, j)]);
+                if let Some(e) = h.turn() {
+                    held.turning = held.turning.with_lane(l, f64::from_bits(u64::MAX));
+                    for (i, row) in held.turn.iter_mut().enumerate() {
+                        for (j, x) in row.iter_mut().enumerate() {
+                            *x = x.with_lane(l, e[(i, j)]);
+                        }
                     }
                 }
             }
@@ -493,7 +489,15 @@ impl Scene {
                 heading = wrap_angle(heading + held.displacement[2]);
             }
             if TURN {
-                rotation = orthonormalise(&mul3(&held.turn, &rotation));
+                // `Pose::step_held`: a command without a turn leaves the
+                // orientation as it is, bit for bit (and so its log maps,
+                // which `logs_at` recomputes at it with the same bits).
+                let turned = orthonormalise(&mul3(&held.turn, &rotation));
+                for (row, new_row) in rotation.iter_mut().zip(&turned) {
+                    for (x, &t) in row.iter_mut().zip(new_row) {
+                        *x = held.turning.select(t, *x);
+                    }
+                }
             }
             if s == horizon.short {
                 p_short = p;
@@ -790,32 +794,35 @@ impl Scene {
     }
 }
 
-/// The indices of the next commands from `*from` on (at most
-/// [`MAX_BATCH`], and how many) that rotate in SE(3) (`turning`) or do not,
-/// with `*from` moved past the last one looked at.
+/// The indices of the next [`MAX_BATCH`] commands from `*from` on (and
+/// how many), translations first in SE(3) (`se3`), with `*from` moved past
+/// them.
 #[inline(always)]
-fn next_batch(
+fn next_window(
     commands: &[Command<f64>],
     from: &mut usize,
     dt: f64,
     se3: bool,
-    turning: bool,
 ) -> ([usize; MAX_BATCH], usize) {
-    let mut batch = [0usize; MAX_BATCH];
+    let mut window = [0usize; MAX_BATCH];
     let mut k = 0;
-    while let Some(u) = commands.get(*from) {
-        if (se3 && turns(u, dt)) == turning
-            && let Some(b) = batch.get_mut(k)
-        {
-            *b = *from;
-            k += 1;
-        }
-        *from += 1;
-        if k == MAX_BATCH {
-            break;
+    let start = *from;
+    let end = commands.len().min(start.saturating_add(MAX_BATCH));
+    // Two passes over the window: the commands that do not turn, then
+    // those that do.
+    for second in [false, true] {
+        for i in start..end {
+            let rotating = se3 && commands.get(i).is_some_and(|u| turns(u, dt));
+            if rotating == second
+                && let Some(w) = window.get_mut(k)
+            {
+                *w = i;
+                k += 1;
+            }
         }
     }
-    (batch, k)
+    *from = end;
+    (window, k)
 }
 
 /// Whether `HeldCommand::new` gives `u` a rotation (`turn` is set unless
