@@ -19,6 +19,15 @@
 //! (and so its log maps), and a batch of translations only never pays for
 //! the rotations.
 //!
+//! In release builds every step is inlined into the caller, so that the
+//! caller's target features (AVX2) reach all of it. In debug builds the
+//! large steps (a batch, its periods, the evidence, the update, the
+//! normalisation, the log maps) are kept out of line instead: unoptimised,
+//! a frame holds every temporary of everything inlined into it, and the
+//! whole projection in one frame overflows a test thread's 2 MiB stack.
+//! The bits are the same either way (the kernels are exact under any
+//! target features).
+//!
 //! One case leaves the lanes: a normalisation whose sum overflows (it
 //! cannot with validated parameters and a finite scene, but the scalar code
 //! handles it) is redone for that lane by the scalar update.
@@ -345,7 +354,8 @@ impl Scene {
 
     /// The rollouts of the commands at `lanes` (at most `V::LANES`), each
     /// handed to `emit`. `TURN` (SE(3), `D = 6`): some of them rotate.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn batch<V: Vector, const D: usize, const TURN: bool>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -454,7 +464,8 @@ impl Scene {
 
     /// The horizon's periods: the final and the short distributions, the
     /// final translation, SE(2) heading and (when `TURN`) SE(3) orientation.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn advance<V: Vector, const D: usize, const TURN: bool>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -515,7 +526,8 @@ impl Scene {
     /// Every goal's log map at the lanes' orientations (`log_so3` of the
     /// goal's orientation times the transpose of the lane's), weighted as
     /// the evidence sees it.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn logs_at<V: Vector>(&self, rotation: &Mat3<V>, logs: &mut [[V; 3]; MAX_GOALS]) {
         for (l, g) in logs.iter_mut().zip(&self.goal_rot).take(self.n) {
             *l = lane_log_so3(&lane_mul3_bt(g, rotation));
@@ -529,7 +541,8 @@ impl Scene {
 
     /// `GoalSet::deltas_from_cached`, `weigh` and
     /// `Evidence::gather_normed`, lane by lane.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn evidence<V: Vector, const D: usize>(
         &self,
         pos: &[V; 3],
@@ -616,7 +629,8 @@ impl Scene {
     }
 
     /// `Inference::update_with`, lane by lane.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn update<V: Vector>(
         &self,
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -721,7 +735,8 @@ impl Scene {
     /// `GoalDistribution::from_weights_floored` on the first `n` weights:
     /// the distribution, the mask of lanes where it fails, and the mask of
     /// lanes whose sum overflows (left to the scalar code).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline(never))]
     fn floored<V: Vector>(&self, w: &[V; MAX_GOALS]) -> ([V; MAX_GOALS], V, V) {
         let zero = V::splat(0.0);
         let inf = V::splat(f64::INFINITY);
