@@ -62,6 +62,26 @@ impl Runs {
         Ok(())
     }
 
+    /// The first `n` runs, as a column that had only them (`None` when it
+    /// has fewer).
+    pub fn prefix(&self, n: usize) -> Option<Self> {
+        if n > self.len() {
+            return None;
+        }
+        if n == 0 {
+            return Some(Self::default());
+        }
+        Some(Self {
+            limits: self.limits,
+            steps: self.steps[..n].to_vec(),
+            onset_step: self.onset_step[..n].to_vec(),
+            assisted_steps: self.assisted_steps[..n].to_vec(),
+            correct_steps: self.correct_steps[..n].to_vec(),
+            mode_switches: self.mode_switches[..n].to_vec(),
+            flags: self.flags[..n].to_vec(),
+        })
+    }
+
     /// Number of runs.
     pub fn len(&self) -> usize {
         self.steps.len()
@@ -189,6 +209,32 @@ impl RunTable {
         Ok(t)
     }
 
+    /// The table a run of only the first `trials` trials of `groups` under
+    /// `conditions` would have built, when it holds those runs (every
+    /// column keeps its trial order, so its first entries are those
+    /// trials'); `None` when a group or a condition is missing or has fewer
+    /// runs.
+    pub fn prefix(
+        &self,
+        groups: &[Group],
+        conditions: &[Condition],
+        trials: usize,
+    ) -> Option<Self> {
+        let mut out = Self::new(groups, conditions);
+        for g in &mut out.groups {
+            let have = self.groups.iter().find(|x| x.group == g.group)?;
+            // The goal counts come with the baseline's runs, as in `push`.
+            if conditions.contains(&Condition::BASELINE) {
+                g.n_goals = have.n_goals.get(..trials)?.to_vec();
+            }
+            for (runs, c) in g.runs.iter_mut().zip(conditions) {
+                let i = self.conditions.iter().position(|x| x == c)?;
+                *runs = have.runs.get(i)?.prefix(trials)?;
+            }
+        }
+        Some(out)
+    }
+
     /// The runs of `c` in `g` (empty when the table has none).
     pub fn runs(&self, g: Group, c: Condition) -> &Runs {
         static NONE: Runs = Runs::EMPTY;
@@ -277,6 +323,36 @@ mod tests {
         }
         assert_eq!(t.groups[0].n_goals, [3, 3, 3]);
         assert_eq!(t.duration(), Some(12.0));
+    }
+
+    #[test]
+    fn a_prefix_is_the_table_of_its_trials_alone() {
+        // Three trials under two conditions, cut to the first two under one
+        // condition, and to both conditions in the other order: each is the
+        // table built from just those records. Asking for more trials than
+        // the table has, or for a condition it lacks, gives nothing.
+        let ent = Condition::Scheme(intent_core::SelectionScheme::Entropy);
+        let kl = Condition::Scheme(intent_core::SelectionScheme::Kl);
+        let records: Vec<Record> = (0..3)
+            .flat_map(|t| {
+                [
+                    record(t, Condition::BASELINE, Some(t)),
+                    record(t, ent, Some(10 + t)),
+                ]
+            })
+            .collect();
+        let g = Group::Space(Space::R2);
+        let all = RunTable::from_records(&records, &[g], &[Condition::BASELINE, ent]).unwrap();
+        let first_two: Vec<&Record> = records.iter().filter(|r| r.trial < 2).collect();
+        for conditions in [vec![ent], vec![ent, Condition::BASELINE]] {
+            let want =
+                RunTable::from_records(first_two.iter().copied(), &[g], &conditions).unwrap();
+            assert_eq!(all.prefix(&[g], &conditions, 2), Some(want));
+        }
+        assert_eq!(all.prefix(&[g], &[ent], 3).unwrap().runs(g, ent).len(), 3);
+        assert_eq!(all.prefix(&[g], &[ent], 4), None);
+        assert_eq!(all.prefix(&[g], &[kl], 1), None);
+        assert_eq!(all.prefix(&[Group::Space(Space::R3)], &[ent], 1), None);
     }
 
     #[test]

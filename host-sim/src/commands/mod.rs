@@ -201,7 +201,8 @@ pub fn run_and_write_with<S: SweepStudy>(
     })?;
     csv.finish()?;
     let seconds = t0.elapsed().as_secs_f64();
-    let sensitivity = pool.install(|| crate::sweep::sensitivity::sensitivity(study))?;
+    let sensitivity =
+        pool.install(|| crate::sweep::sensitivity::sensitivity(study, Some(&runs)))?;
     let (mut artifacts, stats) = outputs(study, &runs, seconds, &sensitivity, &size)?;
     drop(runs);
     artifacts.extend(extra()?);

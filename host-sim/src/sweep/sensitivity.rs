@@ -2,13 +2,14 @@
 //! declares ([`Study::sensitivity`]) over its own configuration, each run
 //! through the same grid, runner and per-cell statistics as any sweep.
 
+use crate::analysis::analyse_runs;
+use crate::analysis::runs::RunTable;
 use crate::engine::catalog::Condition;
 use crate::engine::{SensitivityGrid, Study};
 use crate::render::report::Sensitivity;
 use crate::sweep::grid::{Factor, Grid, insert, level_text};
 use crate::sweep::run::{run_units, studies};
 use crate::sweep::study::SweepStudy;
-use crate::sweep::{analyse_cells, records_by_cell};
 use anyhow::{Result, anyhow, bail};
 
 /// The grids of `study`'s sensitivity section, in the order it declares
@@ -89,38 +90,72 @@ fn label(grid: &Grid, cell: usize) -> String {
         .join(", ")
 }
 
-/// Runs `study`'s sensitivity grids (every unit, on the current pool) and
-/// analyses each cell, grid by grid in cell order; empty when it declares
-/// none.
-pub fn sensitivity<S: SweepStudy>(study: &S) -> Result<Vec<Sensitivity>> {
+/// Runs `study`'s sensitivity grids (on the current pool) and analyses
+/// each cell, grid by grid in cell order; empty when it declares none.
+///
+/// `done` is the study's own runs, when it has run: a cell whose
+/// configuration is the study's but for the keys that only choose the
+/// conditions and the trial count ([`SweepStudy::RUN_SET_KEYS`]) would run
+/// exactly the first trials of those conditions again, so it reads them
+/// from `done` (when it has every one of them) instead. In the default
+/// studies that is the middle cell of every grid.
+pub fn sensitivity<S: SweepStudy>(study: &S, done: Option<&RunTable>) -> Result<Vec<Sensitivity>> {
     let mut out = Vec::new();
     for grid in sensitivity_grids(study)? {
-        out.extend(run_grid::<S>(&grid)?);
+        out.extend(run_grid(study, &grid, done)?);
     }
     Ok(out)
 }
 
-/// One grid's cells, run and analysed.
-fn run_grid<S: SweepStudy>(grid: &Grid) -> Result<Vec<Sensitivity>> {
-    let records = run_units::<S>(grid, 0..grid.units(), true)?;
+/// One grid's cells, each read from `done` or run, and analysed.
+fn run_grid<S: SweepStudy>(
+    study: &S,
+    grid: &Grid,
+    done: Option<&RunTable>,
+) -> Result<Vec<Sensitivity>> {
     let conditions: Vec<Vec<Condition>> =
         studies::<S>(grid)?.iter().map(Study::conditions).collect();
-    let by_cell = records_by_cell(grid, &records);
-    let cell_stats = analyse_cells(&grid.groups(), &by_cell, &conditions)?;
-    Ok(conditions
-        .into_iter()
-        .enumerate()
-        .map(|(cell, conditions)| Sensitivity {
+    let groups = grid.groups();
+    let trials = grid.trials as usize;
+    let units_per_cell = groups.len() as u64 * u64::from(grid.trials);
+    let mut out = Vec::new();
+    for (cell, conditions) in conditions.into_iter().enumerate() {
+        let reused = match done {
+            Some(d) if same_runs::<S>(study.config(), grid, cell)? => {
+                d.prefix(&groups, &conditions, trials)
+            }
+            _ => None,
+        };
+        let table = match reused {
+            Some(t) => t,
+            None => {
+                let first = cell as u64 * units_per_cell;
+                let records = run_units::<S>(grid, first..first + units_per_cell, true)?;
+                RunTable::from_records(records.iter().map(|r| &r.record), &groups, &conditions)?
+            }
+        };
+        out.push(Sensitivity {
             label: label(grid, cell),
             trials: grid.trials,
             conditions,
-            stats: cell_stats
-                .iter()
-                .filter(|c| c.cell == cell)
-                .map(|c| c.stats.clone())
-                .collect(),
-        })
-        .collect())
+            stats: analyse_runs(&table),
+        });
+    }
+    Ok(out)
+}
+
+/// Whether `cell` of `grid` is `config` but for the keys that choose only
+/// the conditions and the trial count. Compared as printed TOML, so that
+/// every number is compared by its digits (a `-0.0` is not a `0.0`).
+fn same_runs<S: SweepStudy>(config: &S::Config, grid: &Grid, cell: usize) -> Result<bool> {
+    let strip = |c: &S::Config| -> Result<String> {
+        let mut t = toml::Table::try_from(c).map_err(|e| anyhow!("{e}"))?;
+        for key in S::RUN_SET_KEYS {
+            t.remove(*key);
+        }
+        toml::to_string(&t).map_err(|e| anyhow!("{e}"))
+    };
+    Ok(strip(&grid.config::<S>(cell)?)? == strip(config)?)
 }
 
 #[cfg(test)]
@@ -217,7 +252,7 @@ mod tests {
         let mut c = StudyConfig::preset(Preset::Paper);
         c.trials = 5;
         c.spaces = vec![SpaceName::R2, SpaceName::Se3];
-        let got = sensitivity(&PointStudy::new(c.clone())).unwrap();
+        let got = sensitivity(&PointStudy::new(c.clone()), None).unwrap();
         assert_eq!(got.len(), 9);
         type Set = fn(&mut StudyConfig);
         let variants: [(bool, Set); 9] = [
@@ -238,6 +273,55 @@ mod tests {
             assert_eq!(v.trials, 5);
             assert_eq!(v.conditions, study.conditions());
             assert_eq!(format!("{:?}", v.stats), format!("{stats:?}"));
+        }
+    }
+
+    #[test]
+    fn the_cells_that_are_the_study_read_its_runs() {
+        // Each grid's middle cell (ADA's confidence 1.2, settling after 1
+        // and releasing after 2 user steps) is the paper's configuration
+        // but for the conditions and the trials. Given the study's own
+        // runs, the section is the same as when every cell runs. Given the
+        // runs of another seed instead, exactly those three cells show that
+        // seed's statistics (so they read the table, and no other cell
+        // does).
+        let mut c = StudyConfig::preset(Preset::Paper);
+        c.trials = 6;
+        c.spaces = vec![SpaceName::R2];
+        let study = PointStudy::new(c.clone());
+        let runs_of = |study: &PointStudy| {
+            let records = run_study(study, true).unwrap();
+            RunTable::from_records(&records, &study.groups(), &study.conditions()).unwrap()
+        };
+        let fresh = sensitivity(&study, None).unwrap();
+        let own = sensitivity(&study, Some(&runs_of(&study))).unwrap();
+        assert_eq!(format!("{own:?}"), format!("{fresh:?}"));
+
+        let other = runs_of(&PointStudy::new(StudyConfig {
+            seed: c.seed + 1,
+            ..c.clone()
+        }));
+        let mixed = sensitivity(&study, Some(&other)).unwrap();
+        assert_eq!(mixed.len(), 9);
+        for (cell, (m, f)) in mixed.iter().zip(&fresh).enumerate() {
+            if cell % 3 == 1 {
+                let table = other.prefix(&study.groups(), &m.conditions, 6).unwrap();
+                assert_eq!(
+                    format!("{:?}", m.stats),
+                    format!("{:?}", analyse_runs(&table))
+                );
+                assert_ne!(
+                    format!("{:?}", m.stats),
+                    format!("{:?}", f.stats),
+                    "cell {cell}"
+                );
+            } else {
+                assert_eq!(
+                    format!("{:?}", m.stats),
+                    format!("{:?}", f.stats),
+                    "cell {cell}"
+                );
+            }
         }
     }
 }

@@ -43,6 +43,17 @@ impl StudyName {
 pub trait SweepStudy: Study + Sized {
     /// Its name in a grid file.
     const NAME: StudyName;
+    /// The top-level configuration keys that choose only which conditions
+    /// run and how many trials each group has: a condition's run of trial
+    /// `i` is the same whatever they hold (a trial is drawn from the seed,
+    /// the group and `i` alone). A sensitivity cell that differs from the
+    /// study in these keys only reads its runs from the study's own.
+    const RUN_SET_KEYS: &'static [&'static str] = &[
+        "trials",
+        "schemes",
+        "stall_aware_schemes",
+        "no_assistance_control",
+    ];
     /// The configuration every cell starts from before the base keys and
     /// the factors (the point-robot study's preset; the arm has none).
     fn start(preset: Option<Preset>) -> Self::Config;
