@@ -419,6 +419,11 @@ impl<R: Real, const N: usize> Kinematics<R> for Arm<R, N> {
         self.clamp(&(q + qd * dt))
     }
 
+    /// `Some` when `N` is 6 (the type is the six-joint arm's).
+    fn six_joint_arm(&self) -> Option<&Arm<R, 6>> {
+        (self as &dyn core::any::Any).downcast_ref()
+    }
+
     /// [`Arm::check`].
     fn check_model(&self) -> Result<(), ModelError> {
         self.check().map_err(|e| match e {

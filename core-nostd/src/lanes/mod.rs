@@ -6,7 +6,8 @@
 //! projection run side by side in the lanes of one SIMD register, and that
 //! projection for the point robots ([`project_point`], [`project`], in
 //! `projection`, with the SO(3) operations of SE(3)'s rotating rollouts in
-//! `rotation`), bit for bit the scalar rollouts'. A host reaches it
+//! `rotation`) and for the six-joint arm ([`project_arm`], in `arm`), bit
+//! for bit the scalar rollouts'. A host reaches it
 //! through a [`Projector`](crate::selection::Projector): host-sim's runs it
 //! on the widest vector unit it finds at run time.
 //!
@@ -123,6 +124,7 @@
 //! [`fminf`], [`floorf`] and [`acosf_clamped`], on [`f32x8`] only (not
 //! generic over a lane type).
 
+mod arm;
 mod basic;
 mod exp;
 mod inv_trig;
@@ -140,12 +142,15 @@ mod vector;
 // does), where they take seconds; a debug build would take many minutes
 // and overflow a test thread's stack.
 #[cfg(all(test, not(debug_assertions)))]
+mod arm_tests;
+#[cfg(all(test, not(debug_assertions)))]
 mod projection_tests;
 #[cfg(all(test, not(debug_assertions)))]
 mod rotation_tests;
 #[cfg(all(test, not(debug_assertions)))]
 mod tests;
 
+pub use arm::project_arm;
 pub use basic::{fabs, floor, fmax, fmin, sqrt};
 pub use exp::exp;
 pub use inv_trig::{acos, acos_clamped, atan, atan2};

@@ -37,7 +37,7 @@ use super::rotation::{
 };
 use super::{Vector, acos_clamped, exp, fabs, floor, fmax, fmin};
 use crate::inference::{Evidence, Likelihood};
-use crate::pose::{HeldCommand, norm_n, weigh};
+use crate::pose::{HeldCommand, Kinematics, norm_n, weigh};
 use crate::real::pi;
 use crate::rotation::{log_so3, mul3_bt};
 use crate::selection::{Emit, Horizon, Rollout, SelectionContext};
@@ -173,10 +173,10 @@ fn scalar_rollout(
 }
 
 /// What every lane shares: the goals, the start, the parameters.
-struct Scene {
+pub(super) struct Scene {
     space: Space,
     /// `n_g`.
-    n: usize,
+    pub(super) n: usize,
     /// Goal positions (zero beyond the space's translational dimensions).
     goal_pos: [[f64; 3]; MAX_GOALS],
     /// SE(2) goal headings.
@@ -195,14 +195,14 @@ struct Scene {
     x_rotation: Matrix3<f64>,
     weights: Option<Command<f64>>,
     /// `p(t_a)`.
-    p0: [f64; MAX_GOALS],
+    pub(super) p0: [f64; MAX_GOALS],
     /// Whether [`GoalDistribution::from_weights_floored`] applies its floor.
     floor_ok: bool,
     floor: f64,
 }
 
 /// A lane's command as the rollout holds it.
-struct Held<V> {
+pub(super) struct Held<V> {
     /// `u_h` as the evidence sees it (weighted when weights are given).
     seen: [V; MAX_DIMS],
     /// `||seen||` over the mode set's dimensions.
@@ -231,7 +231,7 @@ struct LaneEnd<V> {
 const MAX_BATCH: usize = 16;
 
 /// The per-goal evidence of one period, lane by lane.
-struct LaneEvidence<V> {
+pub(super) struct LaneEvidence<V> {
     /// `cos theta_i`, meaningful where `has_cos` is set.
     cos: [V; MAX_GOALS],
     /// Mask: the scalar evidence has `Some(cos)`.
@@ -247,9 +247,23 @@ impl Scene {
         p0: &GoalDistribution<f64>,
         x0: &Pose<f64>,
     ) -> Option<Self> {
+        if ctx.kinematics.space != x0.space() {
+            return None;
+        }
+        Self::at(ctx, p0, x0)
+    }
+
+    /// The scene of a rollout that starts at pose `x0` (the state's pose,
+    /// for a model other than a point robot): `None` unless the goals are
+    /// in `x0`'s space and `p0` has one entry per goal.
+    pub(super) fn at<K: Kinematics<f64>>(
+        ctx: &SelectionContext<'_, f64, K>,
+        p0: &GoalDistribution<f64>,
+        x0: &Pose<f64>,
+    ) -> Option<Self> {
         let space = x0.space();
         let n = ctx.goals.len();
-        if ctx.kinematics.space != space || ctx.goals.space() != space || p0.len() != n {
+        if ctx.goals.space() != space || p0.len() != n {
             return None;
         }
         let mut scene = Self {
@@ -371,7 +385,7 @@ impl Scene {
             return;
         };
         let lane_command = |l: usize| command(l).unwrap_or(pad);
-        let held = self.held::<V, TURN>(ctx, &lane_command);
+        let held = self.held::<V, _, TURN>(ctx, &lane_command);
         let end = self.advance::<V, D, TURN>(ctx, horizon, &held);
         for (l, &i) in lanes.iter().enumerate().take(V::LANES) {
             let p_l = GoalDistribution::from_lanes(lane_array(&end.p, l), self.n);
@@ -417,9 +431,9 @@ impl Scene {
     /// The lanes' commands as `Rollout::start` prepares them, with their
     /// turns (`HeldCommand`'s `exp([w] dt)`) when `TURN`.
     #[inline(always)]
-    fn held<'c, V: Vector, const TURN: bool>(
+    pub(super) fn held<'c, V: Vector, K: Kinematics<f64>, const TURN: bool>(
         &self,
-        ctx: &SelectionContext<'_, f64, PointRobot>,
+        ctx: &SelectionContext<'_, f64, K>,
         command: &impl Fn(usize) -> &'c Command<f64>,
     ) -> Held<V> {
         let zero = V::splat(0.0);
@@ -528,7 +542,7 @@ impl Scene {
     /// the evidence sees it.
     #[cfg_attr(not(debug_assertions), inline(always))]
     #[cfg_attr(debug_assertions, inline(never))]
-    fn logs_at<V: Vector>(&self, rotation: &Mat3<V>, logs: &mut [[V; 3]; MAX_GOALS]) {
+    pub(super) fn logs_at<V: Vector>(&self, rotation: &Mat3<V>, logs: &mut [[V; 3]; MAX_GOALS]) {
         for (l, g) in logs.iter_mut().zip(&self.goal_rot).take(self.n) {
             *l = lane_log_so3(&lane_mul3_bt(g, rotation));
             if let Some(wt) = &self.weights {
@@ -543,7 +557,7 @@ impl Scene {
     /// `Evidence::gather_normed`, lane by lane.
     #[cfg_attr(not(debug_assertions), inline(always))]
     #[cfg_attr(debug_assertions, inline(never))]
-    fn evidence<V: Vector, const D: usize>(
+    pub(super) fn evidence<V: Vector, const D: usize>(
         &self,
         pos: &[V; 3],
         heading: V,
@@ -631,9 +645,9 @@ impl Scene {
     /// `Inference::update_with`, lane by lane.
     #[cfg_attr(not(debug_assertions), inline(always))]
     #[cfg_attr(debug_assertions, inline(never))]
-    fn update<V: Vector>(
+    pub(super) fn update<V: Vector, K: Kinematics<f64>>(
         &self,
-        ctx: &SelectionContext<'_, f64, PointRobot>,
+        ctx: &SelectionContext<'_, f64, K>,
         p: &[V; MAX_GOALS],
         ev: &LaneEvidence<V>,
     ) -> [V; MAX_GOALS] {
@@ -777,9 +791,9 @@ impl Scene {
 
     /// The scalar update for the lanes of `mask`.
     #[cold]
-    fn rescue<V: Vector>(
+    fn rescue<V: Vector, K: Kinematics<f64>>(
         &self,
-        ctx: &SelectionContext<'_, f64, PointRobot>,
+        ctx: &SelectionContext<'_, f64, K>,
         p: &[V; MAX_GOALS],
         ev: &LaneEvidence<V>,
         mask: V,
@@ -878,7 +892,7 @@ fn at<V: Vector>(a: &[V; MAX_GOALS], i: usize) -> V {
 }
 
 /// Lane `l` of every entry.
-fn lane_array<V: Vector>(a: &[V; MAX_GOALS], l: usize) -> [f64; MAX_GOALS] {
+pub(super) fn lane_array<V: Vector>(a: &[V; MAX_GOALS], l: usize) -> [f64; MAX_GOALS] {
     a.map(|v| v.lane(l))
 }
 

@@ -17,11 +17,11 @@ use std::string::String;
 use std::vec::Vec;
 
 /// Same bits, or both NaN.
-fn same(a: f64, b: f64) -> bool {
+pub(super) fn same(a: f64, b: f64) -> bool {
     (a.is_nan() && b.is_nan()) || a.to_bits() == b.to_bits()
 }
 
-fn same_all(a: &[f64], b: &[f64]) -> bool {
+pub(super) fn same_all(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(&x, &y)| same(x, y))
 }
 
@@ -208,26 +208,26 @@ const KINEMATICS: [PointRobot; 4] = [
 ];
 
 /// A fixed-seed generator (SplitMix64) for the scenes.
-struct Gen(u64);
+pub(super) struct Gen(pub(super) u64);
 
 impl Gen {
-    fn next(&mut self) -> u64 {
+    pub(super) fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^ (z >> 31)
     }
-    fn unit(&mut self) -> f64 {
+    pub(super) fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
     }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }
-    fn below(&mut self, n: usize) -> usize {
+    pub(super) fn below(&mut self, n: usize) -> usize {
         (self.next() % n as u64) as usize
     }
-    fn chance(&mut self, p: f64) -> bool {
+    pub(super) fn chance(&mut self, p: f64) -> bool {
         self.unit() < p
     }
 }
@@ -243,7 +243,7 @@ fn random_rotation(g: &mut Gen) -> nalgebra::Matrix3<f64> {
 
 /// A pose of `space` near the origin; headings sometimes near `+-pi`, where
 /// the differences and the kinematics wrap.
-fn random_pose(g: &mut Gen, space: Space) -> Pose<f64> {
+pub(super) fn random_pose(g: &mut Gen, space: Space) -> Pose<f64> {
     let c = [
         g.uniform(-1.0, 1.0),
         g.uniform(-1.0, 1.0),
@@ -272,7 +272,7 @@ fn random_pose(g: &mut Gen, space: Space) -> Pose<f64> {
     }
 }
 
-fn random_inference(g: &mut Gen) -> Inference<f64> {
+pub(super) fn random_inference(g: &mut Gen) -> Inference<f64> {
     let mix = if g.chance(0.3) {
         0.0
     } else {

@@ -27,7 +27,7 @@ fn dot3<V: Vector>(a: &[V; 3], b: &[V; 3]) -> V {
 
 /// `a x b` (`rotation::cross3`).
 #[inline(always)]
-fn cross3<V: Vector>(a: &[V; 3], b: &[V; 3]) -> [V; 3] {
+pub(crate) fn cross3<V: Vector>(a: &[V; 3], b: &[V; 3]) -> [V; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],

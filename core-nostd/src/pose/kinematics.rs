@@ -112,6 +112,12 @@ pub trait Kinematics<R: Real> {
     fn point_robot(&self) -> Option<PointRobot> {
         None
     }
+    /// The model as a six-joint [`Arm`](crate::arm::Arm), when it is one:
+    /// a host projects such an arm's rollouts with code written for it;
+    /// `None` (the default) for every other model.
+    fn six_joint_arm(&self) -> Option<&crate::arm::Arm<R, 6>> {
+        None
+    }
 }
 
 /// A point robot in one of the four spaces: the state is the pose itself.

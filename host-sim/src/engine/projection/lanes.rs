@@ -21,12 +21,15 @@
 //! path.
 //!
 //! The core is generic over its precision and model; the lane-wise code is
-//! written for `f64` point robots, the studies' case. [`project_f64`]
-//! recognises that case by the types themselves (the precision is `f64`
-//! exactly when the period's type is) and otherwise declines.
+//! written for `f64` point robots and the `f64` six-joint arm, the
+//! studies' cases. [`project_f64`] and [`project_arm_f64`] recognise them
+//! by the types themselves (the precision is `f64` exactly when the
+//! period's type is) and otherwise decline.
 
 #[cfg(feature = "simd")]
-use intent_core::lanes::{Lanes, f64x4, project_point};
+use intent_core::arm::{Arm, Joints};
+#[cfg(feature = "simd")]
+use intent_core::lanes::{Lanes, f64x4, project_arm, project_point};
 #[cfg(feature = "simd")]
 use intent_core::selection::{BATCH, Rollout};
 use intent_core::selection::{Emit, Horizon, SelectionContext, Snapshot};
@@ -159,6 +162,109 @@ pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     _emit: &mut Emit<'_, R, K::State>,
 ) -> bool {
     false
+}
+
+/// Projects the batch of a six-joint arm across lanes when the context is
+/// `f64`, handing each rollout to `emit`; false, with nothing emitted,
+/// otherwise (or when the core has no lane-wise form of the context).
+#[cfg(feature = "simd")]
+pub(super) fn project_arm_f64<R: Real, K: Kinematics<R>>(
+    ctx: &SelectionContext<'_, R, K>,
+    at: &Snapshot<'_, R, K::State>,
+    horizon: Horizon,
+    commands: &[Command<R>],
+    emit: &mut Emit<'_, R, K::State>,
+) -> bool {
+    let typed = || {
+        let arm = (ctx.kinematics.six_joint_arm()? as &dyn Any).downcast_ref::<Arm<f64, 6>>()?;
+        let dt = *(&ctx.dt as &dyn Any).downcast_ref::<f64>()?;
+        let weights = match ctx.weights {
+            Some(w) => Some((w as &dyn Any).downcast_ref::<Command<f64>>()?),
+            None => None,
+        };
+        let ctx = SelectionContext {
+            kinematics: arm,
+            goals: (ctx.goals as &dyn Any).downcast_ref::<GoalSet<f64>>()?,
+            inference: (ctx.inference as &dyn Any).downcast_ref::<Inference<f64>>()?,
+            dt,
+            params: (ctx.params as &dyn Any).downcast_ref::<SelectionParams<f64>>()?,
+            modes: ctx.modes,
+            greedy_scale: (ctx.greedy_scale as &dyn Any)
+                .downcast_ref::<[[f64; MAX_DIMS]; MAX_GOALS]>()?,
+            weights,
+        };
+        let p0 = (at.p0 as &dyn Any).downcast_ref::<GoalDistribution<f64>>()?;
+        let q0 = (at.x0 as &dyn Any).downcast_ref::<Joints<f64, 6>>()?;
+        Some((ctx, p0, q0))
+    };
+    let Some((ctx64, p0, q0)) = typed() else {
+        return false;
+    };
+    let n = commands.len().min(BATCH);
+    let mut u64s = [Command::<f64>::zeros(); BATCH];
+    for (dst, u) in u64s.iter_mut().zip(commands) {
+        // Exact: `R` is `f64` here.
+        *dst = u.map(|x| x.to_f64());
+    }
+    // The rollouts come back as the `f64` arm's, which is what
+    // `Rollout<R, K::State>` is here: the downcast cannot fail.
+    let mut back = |i: usize, r: &Rollout<f64, Joints<f64, 6>>| {
+        if let Some(r) = (r as &dyn Any).downcast_ref::<Rollout<R, K::State>>() {
+            emit(i, r);
+        }
+    };
+    run_arm_lanes(&ctx64, p0, q0, horizon, &u64s[..n], &mut back)
+}
+
+/// Without the `simd` feature there is no lane-wise code: declines.
+#[cfg(not(feature = "simd"))]
+pub(super) fn project_arm_f64<R: Real, K: Kinematics<R>>(
+    _ctx: &SelectionContext<'_, R, K>,
+    _at: &Snapshot<'_, R, K::State>,
+    _horizon: Horizon,
+    _commands: &[intent_core::Command<R>],
+    _emit: &mut Emit<'_, R, K::State>,
+) -> bool {
+    false
+}
+
+/// [`project_arm`] on this process's [`path`] (see [`run_lanes`] for the
+/// `unsafe` call).
+#[cfg(feature = "simd")]
+#[allow(unsafe_code)]
+fn run_arm_lanes(
+    ctx64: &SelectionContext<'_, f64, Arm<f64, 6>>,
+    p0: &GoalDistribution<f64>,
+    q0: &Joints<f64, 6>,
+    horizon: Horizon,
+    us: &[Command<f64>],
+    emit: &mut Emit<'_, f64, Joints<f64, 6>>,
+) -> bool {
+    match path() {
+        LanePath::Off => false,
+        LanePath::Baseline => project_arm::<f64x4>(ctx64, p0, q0, horizon, us, emit),
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `path` returns `Avx2` only when the processor reports
+        // AVX2 (`is_x86_feature_detected!`), which is all this function's
+        // target feature requires.
+        LanePath::Avx2 => unsafe { avx2_arm(ctx64, p0, q0, horizon, us, emit) },
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => project_arm::<f64x4>(ctx64, p0, q0, horizon, us, emit),
+    }
+}
+
+/// [`project_arm`] with four lanes, compiled for AVX2 (256-bit).
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+fn avx2_arm(
+    ctx: &SelectionContext<'_, f64, Arm<f64, 6>>,
+    p0: &GoalDistribution<f64>,
+    q0: &Joints<f64, 6>,
+    horizon: Horizon,
+    commands: &[Command<f64>],
+    emit: &mut Emit<'_, f64, Joints<f64, 6>>,
+) -> bool {
+    project_arm::<Lanes<4>>(ctx, p0, q0, horizon, commands, emit)
 }
 
 /// The lane-wise projection on this process's [`path`]. The calls into the

@@ -107,6 +107,16 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
         emit: &mut Emit<'_, R, K::State>,
     ) {
         let Some(robot) = ctx.kinematics.point_robot() else {
+            // An arm's rollouts are not memoised (its state is its joints,
+            // not the pose the keys are made of), but a six-joint arm's
+            // are projected across lanes.
+            if commands.len() > 1
+                && path() != LanePath::Off
+                && ctx.kinematics.six_joint_arm().is_some()
+                && lanes::project_arm_f64(ctx, at, horizon, commands, emit)
+            {
+                return;
+            }
             Serial.project(ctx, at, horizon, commands, emit);
             return;
         };
