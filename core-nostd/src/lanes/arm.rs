@@ -34,8 +34,9 @@ const N: usize = 6;
 /// `horizon`, `V::LANES` rollouts at a time, and hands each finished
 /// rollout to `emit` with its index `i` (once per command, in no fixed
 /// order). Returns false, with nothing emitted, when the goals are not in
-/// SE(3) or their count is not `p0`'s (the caller then projects them one
-/// by one).
+/// SE(3), their count is not `p0`'s, or the arm is one [`Arm::check`]
+/// refuses (the caller then projects them one by one: the lanes' handling
+/// of a failed factorisation relies on positive speed limits).
 ///
 /// It is inlined into its caller, so that a caller compiled with wider
 /// vector instructions runs the whole projection with them.
@@ -48,6 +49,9 @@ pub fn project_arm<V: Vector>(
     commands: &[Command<f64>],
     emit: &mut Emit<'_, f64, Joints<f64, N>>,
 ) -> bool {
+    if ctx.kinematics.check().is_err() {
+        return false;
+    }
     let Some(scene) = Scene::at(ctx, p0, &ctx.kinematics.pose(q0)) else {
         return false;
     };

@@ -126,6 +126,14 @@ fn random_case(seed: u64) -> Case {
     } else if g.chance(0.3) {
         arm.damping = g.uniform(1e-3, 0.5);
     }
+    // Sometimes a bound of a joint dropped: one-sided limits.
+    for lim in arm.limits.iter_mut() {
+        if g.chance(0.15) {
+            lim.min = None;
+        } else if g.chance(0.15) {
+            lim.max = None;
+        }
+    }
     let q0 = random_joints(g, &arm);
     let start = arm.pose(&q0);
     let n_goals = 1 + g.below(MAX_GOALS);
@@ -163,9 +171,17 @@ fn random_case(seed: u64) -> Case {
         _ => Some(dimension_weights(Space::Se3, g.uniform(0.05, 1.0))),
     };
     let commands = (0..1 + g.below(13))
-        .map(|_| match g.below(4) {
+        .map(|_| match g.below(6) {
             0 => Command::zeros(),
+            // A non-finite or vast component in one lane: its rates are
+            // stopped (non-finite) or scaled down, the batch's others not.
             1 => {
+                let mut u = Command::zeros();
+                u[g.below(6)] =
+                    [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, -0.0][g.below(6)];
+                u
+            }
+            2 => {
                 let mut u = Command::zeros();
                 for k in 0..6 {
                     u[k] = g.uniform(-3.0, 3.0);
@@ -187,7 +203,11 @@ fn random_case(seed: u64) -> Case {
         goals,
         q0,
         p0,
-        inference: random_inference(g),
+        inference: if g.chance(0.2) {
+            study_dnf()
+        } else {
+            random_inference(g)
+        },
         dt: if g.chance(0.5) {
             0.1
         } else {
@@ -211,17 +231,29 @@ proptest! {
     }
 }
 
+/// The arm study's DNF (`ArmConfig`'s default): a large gain, whose
+/// weights the clamp at zero cuts off.
+fn study_dnf() -> Inference<f64> {
+    Inference::Dnf(crate::DnfParams {
+        tau_moving: 4.0,
+        tau_idle: 100.0,
+        lambda: 120.0,
+        proximity_radius: Some(0.17),
+    })
+}
+
 #[test]
 fn the_study_scene_matches_scalar() {
-    // The arm study's projection: the paper's DNF, horizon 10, the vertices
-    // of single-joint-axis modes from the MICO's home pose (270, 180, 90,
-    // 0, 0, 0 deg) to two goals.
+    // The arm study's projection: its DNF, horizon 10, the vertices of the
+    // single-axis modes from its central start (275, 167, 57, 241, 83, 75
+    // deg) to two goals 20-40 deg of joint travel away, rotations weighed
+    // by a hand's length (0.2 m).
     let arm = mico::<f64>();
-    let q0 = Q::from_column_slice(&[270f64, 180.0, 90.0, 0.0, 0.0, 0.0].map(f64::to_radians));
+    let q0 = Q::from_column_slice(&[275f64, 167.0, 57.0, 241.0, 83.0, 75.0].map(f64::to_radians));
     let at = |d: [f64; 6]| arm.pose(&Q::from_column_slice(&d.map(f64::to_radians)));
     let goals = GoalSet::new(&[
-        at([250.0, 170.0, 100.0, 10.0, 0.0, 0.0]),
-        at([290.0, 190.0, 80.0, 0.0, 20.0, 0.0]),
+        at([255.0, 160.0, 70.0, 230.0, 100.0, 60.0]),
+        at([300.0, 180.0, 45.0, 260.0, 70.0, 95.0]),
     ])
     .unwrap();
     let modes = ModeSet::singles(6).unwrap();
@@ -230,7 +262,7 @@ fn the_study_scene_matches_scalar() {
         goals,
         q0,
         p0: GoalDistribution::uniform(2).unwrap(),
-        inference: Inference::paper_dnf(),
+        inference: study_dnf(),
         dt: 0.1,
         weights: Some(dimension_weights(Space::Se3, 0.2)),
         commands: modes
@@ -272,6 +304,23 @@ fn goals_outside_se3_are_refused() {
     case.p0 = GoalDistribution::uniform(1).unwrap();
     let ctx = case.ctx();
     let mut emitted = 0;
+    let ok = project_arm::<Lanes<4>>(
+        &ctx,
+        &case.p0,
+        &case.q0,
+        case.horizon,
+        &case.commands,
+        &mut |_, _| {
+            emitted += 1;
+        },
+    );
+    assert!(!ok);
+    assert_eq!(emitted, 0);
+    // An arm `Arm::check` refuses (a negative speed limit) is left to the
+    // scalar code too.
+    let mut case = random_case(3);
+    case.arm.limits[2].speed = -1.0;
+    let ctx = case.ctx();
     let ok = project_arm::<Lanes<4>>(
         &ctx,
         &case.p0,

@@ -120,8 +120,9 @@ fn run_grid<S: SweepStudy>(
     let units_per_cell = groups.len() as u64 * u64::from(grid.trials);
     let mut out = Vec::new();
     for (cell, conditions) in conditions.into_iter().enumerate() {
+        // A configuration that cannot be compared is run.
         let reused = match done {
-            Some(d) if same_runs::<S>(study.config(), grid, cell)? => {
+            Some(d) if same_runs::<S>(study.config(), grid, cell).unwrap_or(false) => {
                 d.prefix(&groups, &conditions, trials)
             }
             _ => None,
