@@ -298,39 +298,26 @@ fn comparison_catches_a_changed_rollout() {
 }
 
 #[test]
-fn goals_outside_se3_are_refused() {
-    let mut case = random_case(3);
-    case.goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, 0.2, 0.3))]).unwrap();
-    case.p0 = GoalDistribution::uniform(1).unwrap();
-    let ctx = case.ctx();
-    let mut emitted = 0;
-    let ok = project_arm::<Lanes<4>>(
-        &ctx,
-        &case.p0,
-        &case.q0,
-        case.horizon,
-        &case.commands,
-        &mut |_, _| {
-            emitted += 1;
-        },
-    );
-    assert!(!ok);
-    assert_eq!(emitted, 0);
-    // An arm `Arm::check` refuses (a negative speed limit) is left to the
-    // scalar code too.
-    let mut case = random_case(3);
-    case.arm.limits[2].speed = -1.0;
-    let ctx = case.ctx();
-    let ok = project_arm::<Lanes<4>>(
-        &ctx,
-        &case.p0,
-        &case.q0,
-        case.horizon,
-        &case.commands,
-        &mut |_, _| {
-            emitted += 1;
-        },
-    );
-    assert!(!ok);
-    assert_eq!(emitted, 0);
+fn goals_outside_se3_and_refused_arms_are_left_to_the_scalar_code() {
+    // Goals in R3, and an arm `Arm::check` refuses (a negative speed
+    // limit): declined, nothing emitted.
+    let mut r3 = random_case(3);
+    r3.goals = GoalSet::new(&[Pose::R3(nalgebra::Vector3::new(0.1, 0.2, 0.3))]).unwrap();
+    r3.p0 = GoalDistribution::uniform(1).unwrap();
+    let mut bad_arm = random_case(3);
+    bad_arm.arm.limits[2].speed = -1.0;
+    for case in [r3, bad_arm] {
+        let ctx = case.ctx();
+        let mut emitted = 0;
+        let ok = project_arm::<Lanes<4>>(
+            &ctx,
+            &case.p0,
+            &case.q0,
+            case.horizon,
+            &case.commands,
+            &mut |_, _| emitted += 1,
+        );
+        assert!(!ok);
+        assert_eq!(emitted, 0);
+    }
 }

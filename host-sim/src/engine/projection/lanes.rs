@@ -99,6 +99,32 @@ pub fn path() -> LanePath {
     }
 }
 
+/// The context as the `f64` context it is (the precision is `f64` exactly
+/// when the period's type is), over `kinematics` (the same model, typed):
+/// `None` in any other precision.
+#[cfg(feature = "simd")]
+fn as_f64<'a, R: Real, K: Kinematics<R>, K64: Kinematics<f64>>(
+    ctx: &SelectionContext<'a, R, K>,
+    kinematics: &'a K64,
+) -> Option<SelectionContext<'a, f64, K64>> {
+    let dt = *(&ctx.dt as &dyn Any).downcast_ref::<f64>()?;
+    let weights = match ctx.weights {
+        Some(w) => Some((w as &dyn Any).downcast_ref::<Command<f64>>()?),
+        None => None,
+    };
+    Some(SelectionContext {
+        kinematics,
+        goals: (ctx.goals as &dyn Any).downcast_ref::<GoalSet<f64>>()?,
+        inference: (ctx.inference as &dyn Any).downcast_ref::<Inference<f64>>()?,
+        dt,
+        params: (ctx.params as &dyn Any).downcast_ref::<SelectionParams<f64>>()?,
+        modes: ctx.modes,
+        greedy_scale: (ctx.greedy_scale as &dyn Any)
+            .downcast_ref::<[[f64; MAX_DIMS]; MAX_GOALS]>()?,
+        weights,
+    })
+}
+
 /// Projects the batch across lanes when the context is an `f64` point
 /// robot's, handing each rollout to `emit`; false, with nothing emitted,
 /// otherwise (or when the core has no lane-wise form of the context).
@@ -112,22 +138,7 @@ pub(super) fn project_f64<R: Real, K: Kinematics<R>>(
     emit: &mut Emit<'_, R, K::State>,
 ) -> bool {
     let typed = || {
-        let dt = *(&ctx.dt as &dyn Any).downcast_ref::<f64>()?;
-        let weights = match ctx.weights {
-            Some(w) => Some((w as &dyn Any).downcast_ref::<Command<f64>>()?),
-            None => None,
-        };
-        let ctx = SelectionContext {
-            kinematics: &robot,
-            goals: (ctx.goals as &dyn Any).downcast_ref::<GoalSet<f64>>()?,
-            inference: (ctx.inference as &dyn Any).downcast_ref::<Inference<f64>>()?,
-            dt,
-            params: (ctx.params as &dyn Any).downcast_ref::<SelectionParams<f64>>()?,
-            modes: ctx.modes,
-            greedy_scale: (ctx.greedy_scale as &dyn Any)
-                .downcast_ref::<[[f64; MAX_DIMS]; MAX_GOALS]>()?,
-            weights,
-        };
+        let ctx = as_f64(ctx, &robot)?;
         let p0 = (at.p0 as &dyn Any).downcast_ref::<GoalDistribution<f64>>()?;
         let x0 = (at.x0 as &dyn Any).downcast_ref::<Pose<f64>>()?;
         Some((ctx, p0, x0))
@@ -177,22 +188,7 @@ pub(super) fn project_arm_f64<R: Real, K: Kinematics<R>>(
 ) -> bool {
     let typed = || {
         let arm = (ctx.kinematics.six_joint_arm()? as &dyn Any).downcast_ref::<Arm<f64, 6>>()?;
-        let dt = *(&ctx.dt as &dyn Any).downcast_ref::<f64>()?;
-        let weights = match ctx.weights {
-            Some(w) => Some((w as &dyn Any).downcast_ref::<Command<f64>>()?),
-            None => None,
-        };
-        let ctx = SelectionContext {
-            kinematics: arm,
-            goals: (ctx.goals as &dyn Any).downcast_ref::<GoalSet<f64>>()?,
-            inference: (ctx.inference as &dyn Any).downcast_ref::<Inference<f64>>()?,
-            dt,
-            params: (ctx.params as &dyn Any).downcast_ref::<SelectionParams<f64>>()?,
-            modes: ctx.modes,
-            greedy_scale: (ctx.greedy_scale as &dyn Any)
-                .downcast_ref::<[[f64; MAX_DIMS]; MAX_GOALS]>()?,
-            weights,
-        };
+        let ctx = as_f64(ctx, arm)?;
         let p0 = (at.p0 as &dyn Any).downcast_ref::<GoalDistribution<f64>>()?;
         let q0 = (at.x0 as &dyn Any).downcast_ref::<Joints<f64, 6>>()?;
         Some((ctx, p0, q0))
