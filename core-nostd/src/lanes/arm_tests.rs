@@ -60,7 +60,6 @@ impl Case {
             .map(|u| Rollout::run(&ctx, u, &self.p0, &self.q0, self.horizon))
             .collect();
         check_lanes::<Lanes<4>>("Lanes<4>", self, &want)?;
-        check_lanes::<Lanes<8>>("Lanes<8>", self, &want)?;
         check_lanes::<f64x4>("f64x4", self, &want)
     }
 }

@@ -1,5 +1,12 @@
 //! The lane-wise projection against the scalar rollouts, bit for bit, on
 //! random scenes.
+//!
+//! The whole projection is checked as the two lane types host-sim runs,
+//! `Lanes<4>` (its AVX2 path) and `f64x4` (the SSE2 baseline); the kernels
+//! are also checked as `Lanes<8>` (`tests.rs`, `rotation_tests.rs`). An
+//! inlined projection is one very large function for the optimiser, and an
+//! eight-lane instance that nothing runs would add minutes to every build
+//! of these tests.
 
 use super::projection::{project_point, wrap_angle};
 use super::{Lanes, Projected, Vector, f64x4, project, project_scalar};
@@ -172,7 +179,6 @@ impl Case {
         };
         let (p0, x0, h, c) = (&self.p0, &self.x0, self.horizon, &self.commands[..]);
         run("Lanes<4>", lanes::<Lanes<4>>(&ctx, p0, x0, h, c))?;
-        run("Lanes<8>", lanes::<Lanes<8>>(&ctx, p0, x0, h, c))?;
         run("f64x4", lanes::<f64x4>(&ctx, p0, x0, h, c))?;
         // The public entry points, which skip the rollouts.
         let blank = Projected {
@@ -508,7 +514,6 @@ fn hand_worked_dnf_step() {
     let ctx = case.ctx();
     for got in [
         lanes::<Lanes<4>>(&ctx, &case.p0, &case.x0, case.horizon, &case.commands),
-        lanes::<Lanes<8>>(&ctx, &case.p0, &case.x0, case.horizon, &case.commands),
         lanes::<f64x4>(&ctx, &case.p0, &case.x0, case.horizon, &case.commands),
     ] {
         let got = got.unwrap();
