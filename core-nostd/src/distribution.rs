@@ -315,9 +315,14 @@ impl<R: Real> GoalDistribution<R> {
     #[cfg(feature = "lanes")]
     pub(crate) fn from_lanes(p: [R; MAX_GOALS], len: usize) -> Self {
         let len = len.clamp(1, MAX_GOALS);
-        let mut out = [R::zero(); MAX_GOALS];
-        for (dst, &x) in out.iter_mut().zip(p.iter()).take(len) {
-            *dst = x;
+        // Every slot written, the ones past `len` with zero: copying only
+        // `len` entries compiles to a `memcpy` call of a run-time length,
+        // two per lane-wise rollout.
+        let mut out = p;
+        for (i, dst) in out.iter_mut().enumerate() {
+            if i >= len {
+                *dst = R::zero();
+            }
         }
         Self {
             p: out,
