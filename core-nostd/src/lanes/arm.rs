@@ -65,11 +65,9 @@ pub fn project_arm<V: Vector>(
             break;
         };
         let end_state = arm.advance::<V>(&scene, ctx, q0, horizon, batch);
-        for (l, u) in batch.iter().enumerate() {
+        for l in 0..batch.len() {
             let q = Joints::<f64, N>::from_fn(|i, _| end_state.q[i].lane(l));
-            let mut r = Rollout::new(*p0, *q0);
-            r.start(ctx, u, p0, q0);
-            r.set_result(
+            let r = Rollout::from_end(
                 GoalDistribution::from_lanes(lane_array(&end_state.p, l), scene.n),
                 GoalDistribution::from_lanes(lane_array(&end_state.p_short, l), scene.n),
                 q,

@@ -292,7 +292,7 @@ fn comparison_catches_a_changed_rollout() {
     let r = &mut want[0];
     let mut q = *r.state();
     q[0] = f64::from_bits(q[0].to_bits() + 1);
-    r.set_result(*r.p(), *r.p_short(), q);
+    *r = Rollout::from_end(*r.p(), *r.p_short(), q);
     assert!(check_lanes::<Lanes<4>>("Lanes<4>", &case, &want).is_err());
 }
 

@@ -64,11 +64,8 @@ pub fn project_point<V: Vector>(
     emit: &mut Emit<'_, f64, Pose<f64>>,
 ) -> bool {
     project_with::<V>(ctx, p0, x0, horizon, commands, |i, end| {
-        if let Some(u) = commands.get(i) {
-            let mut r = Rollout::new(*p0, *x0);
-            r.start(ctx, u, p0, x0);
-            r.set_result(end.p, end.p_short, end.state);
-            emit(i, &r);
+        if i < commands.len() {
+            emit(i, &Rollout::from_end(end.p, end.p_short, end.state));
         }
     })
 }
@@ -161,10 +158,7 @@ fn scalar_rollout(
     horizon: Horizon,
     u: &Command<f64>,
 ) -> Projected {
-    let mut r = Rollout::new(*p0, *x0);
-    r.start(ctx, u, p0, x0);
-    let mut budget = u32::MAX;
-    r.advance(ctx, horizon, &mut budget);
+    let r = Rollout::run(ctx, u, p0, x0, horizon);
     Projected {
         p: *r.p(),
         p_short: *r.p_short(),

@@ -65,8 +65,6 @@ fn same_rollout(a: &Rollout<f64, Pose<f64>>, b: &Rollout<f64, Pose<f64>>) -> boo
     same_all(a.p().probabilities(), b.p().probabilities())
         && same_all(a.p_short().probabilities(), b.p_short().probabilities())
         && same_pose(a.state(), b.state())
-        && a.idle()
-        && b.idle()
 }
 
 /// The scalar rollout of one command.
@@ -77,11 +75,7 @@ fn scalar(
     horizon: Horizon,
     u: &Command<f64>,
 ) -> Rollout<f64, Pose<f64>> {
-    let mut r = Rollout::new(*p0, *x0);
-    r.start(ctx, u, p0, x0);
-    let mut budget = u32::MAX;
-    r.advance(ctx, horizon, &mut budget);
-    r
+    Rollout::run(ctx, u, p0, x0, horizon)
 }
 
 /// The lanes' rollouts.
@@ -564,7 +558,7 @@ fn comparison_catches_one_ulp() {
         (*r.p(), *r.p_short(), off_x),
     ] {
         let mut bad = got.clone();
-        bad[0].set_result(p1, ps, x);
+        bad[0] = Rollout::from_end(p1, ps, x);
         assert!(compare("perturbed", &want, &bad).is_err());
     }
 }

@@ -4,7 +4,7 @@ use super::plan::mask;
 use super::projector::{BATCH, Projector};
 use super::schemes::{Catalog, projection_steps, rollouts};
 use super::{
-    Horizon, ModeChoice, Plan, Rollout, SelectionContext, SelectionParams, SelectionScheme,
+    ActiveRollout, Horizon, ModeChoice, Plan, SelectionContext, SelectionParams, SelectionScheme,
     Snapshot, choose,
 };
 use crate::pose::Kinematics;
@@ -65,7 +65,7 @@ pub struct SelectionJob<R: Real, S: Copy> {
     /// The one rollout under way in a sliced run (a whole run through
     /// [`run_with`](Self::run_with) hands its rollouts to the projector
     /// and keeps none).
-    rollout: Rollout<R, S>,
+    rollout: ActiveRollout<R, S>,
     /// Each group's sum of values so far.
     totals: [R; MAX_MODES],
     /// The sampled-user projection's generator.
@@ -90,7 +90,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
             candidates: u16::MAX,
             group: 0,
             index: 0,
-            rollout: Rollout::new(p0, x0),
+            rollout: ActiveRollout::new(p0, x0),
             totals: [R::zero(); MAX_MODES],
             rng: SplitMix64::new(seed),
         }
@@ -186,7 +186,7 @@ impl<R: Real, S: Copy> SelectionJob<R, S> {
                 rollout.start(ctx, &u, at.p0, at.x0);
             }
             if rollout.advance(ctx, horizon, &mut budget) {
-                let value = plan.value(ctx, &at, rollout);
+                let value = plan.value(ctx, &at, rollout.result());
                 if let Some(total) = totals.get_mut(*group) {
                     *total += value;
                 }

@@ -43,6 +43,7 @@ pub use job::SelectionJob;
 pub use params::{SelectionError, SelectionParams};
 pub use plan::{Plan, Snapshot};
 pub use projector::{BATCH, Emit, Projector, Serial};
+pub(crate) use rollout::ActiveRollout;
 pub use rollout::{Horizon, Rollout};
 pub use schemes::{Adaptive, Catalog, Greedy, Heuristic, Information, Metric, heuristic_metric};
 pub use tie::{all_tie, choose, ties};

@@ -28,49 +28,28 @@ impl Horizon {
     }
 }
 
-/// The whole state of one rollout: the command it holds (constant over the
-/// horizon, so what the evidence sees of it and its norm are computed
-/// once), the SE(3) log maps kept while the orientation does not change,
-/// the projected distribution and state, and how far it has got.
+/// A finished rollout: the distributions and the state it ends with, all
+/// that a [`Plan`](super::Plan) reads of it and all that a
+/// [`Projector`](super::Projector) hands on (the command, the cache and
+/// the step count of the rollout under way stay behind: an `f64` point
+/// robot's rollout is 248 bytes to build, copy or keep in a memo, against
+/// 776 with them).
 ///
 /// A rollout depends only on its command, the snapshot it starts from and
 /// the read-only [`SelectionContext`]: no rollout reads another's state.
-/// That is what lets a [`Projector`](super::Projector) advance several
-/// rollouts at once, one per SIMD lane, with the same arithmetic per lane.
+/// That is what lets a projector advance several rollouts at once, one per
+/// SIMD lane, with the same arithmetic per lane.
 #[derive(Debug, Clone, Copy)]
 pub struct Rollout<R: Real, S: Copy> {
-    /// `u_h`, as the kinematics integrates it.
-    u: HeldCommand<R>,
-    /// `u_h` as the evidence sees it (weighted when weights are given).
-    seen: Command<R>,
-    /// `||seen||` over the space's dimensions.
-    seen_norm: R,
-    cache: DeltaCache<R>,
     /// `p(t; u_h)`.
     p: GoalDistribution<R>,
     /// `x_r(t; u_h)`.
     x: S,
     /// The distribution after the horizon's `short` periods.
     p_short: GoalDistribution<R>,
-    /// Periods done; 0 when the rollout has not started (or has finished).
-    step: u16,
 }
 
 impl<R: Real, S: Copy> Rollout<R, S> {
-    /// A rollout that has not started, at `(p, x)`.
-    pub(crate) fn new(p: GoalDistribution<R>, x: S) -> Self {
-        Self {
-            u: HeldCommand::new(&Command::zeros(), R::zero()),
-            seen: Command::zeros(),
-            seen_norm: R::zero(),
-            cache: DeltaCache::default(),
-            p,
-            x,
-            p_short: p,
-            step: 0,
-        }
-    }
-
     /// A whole rollout: `u` held from `(p0, x0)` for `horizon` (what the
     /// sliced job computes for it, in one call; a
     /// [`Projector`](super::Projector) must give the same bits).
@@ -81,15 +60,15 @@ impl<R: Real, S: Copy> Rollout<R, S> {
         x0: &S,
         horizon: Horizon,
     ) -> Self {
-        let mut r = Self::new(*p0, *x0);
+        let mut r = ActiveRollout::new(*p0, *x0);
         r.start(ctx, u, p0, x0);
         // A horizon has at most u16::MAX periods: this budget never runs out.
         let mut budget = u32::MAX;
         r.advance(ctx, horizon, &mut budget);
-        r
+        r.end
     }
 
-    /// `p(t; u_h)`: after the horizon once the rollout is done.
+    /// `p(t; u_h)`: after the horizon.
     pub fn p(&self) -> &GoalDistribution<R> {
         &self.p
     }
@@ -102,6 +81,54 @@ impl<R: Real, S: Copy> Rollout<R, S> {
     /// `x_r(t; u_h)`: the projected robot state.
     pub fn state(&self) -> &S {
         &self.x
+    }
+
+    /// A rollout that ends as computed elsewhere (the lane-wise
+    /// projection, which runs several rollouts at once with the same
+    /// arithmetic as [`ActiveRollout::advance`]).
+    #[cfg(feature = "lanes")]
+    pub(crate) fn from_end(p: GoalDistribution<R>, p_short: GoalDistribution<R>, x: S) -> Self {
+        Self { p, x, p_short }
+    }
+}
+
+/// A rollout under way, as the sliced job advances it: the command it
+/// holds (constant over the horizon, so what the evidence sees of it and
+/// its norm are computed once), the SE(3) log maps kept while the
+/// orientation does not change, how far it has got, and the [`Rollout`]
+/// it has reached.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ActiveRollout<R: Real, S: Copy> {
+    /// `u_h`, as the kinematics integrates it.
+    u: HeldCommand<R>,
+    /// `u_h` as the evidence sees it (weighted when weights are given).
+    seen: Command<R>,
+    /// `||seen||` over the space's dimensions.
+    seen_norm: R,
+    cache: DeltaCache<R>,
+    /// Where it has got: the end once it is done.
+    end: Rollout<R, S>,
+    /// Periods done; 0 when the rollout has not started (or has finished).
+    step: u16,
+}
+
+impl<R: Real, S: Copy> ActiveRollout<R, S> {
+    /// A rollout that has not started, at `(p, x)`.
+    pub(crate) fn new(p: GoalDistribution<R>, x: S) -> Self {
+        Self {
+            u: HeldCommand::new(&Command::zeros(), R::zero()),
+            seen: Command::zeros(),
+            seen_norm: R::zero(),
+            cache: DeltaCache::default(),
+            end: Rollout { p, x, p_short: p },
+            step: 0,
+        }
+    }
+
+    /// The rollout as far as it has got: finished once
+    /// [`advance`](Self::advance) has returned true.
+    pub(crate) fn result(&self) -> &Rollout<R, S> {
+        &self.end
     }
 
     /// Whether the rollout is between horizons (not started, or done).
@@ -124,9 +151,11 @@ impl<R: Real, S: Copy> Rollout<R, S> {
             None => *u,
         };
         self.seen_norm = norm_n(&self.seen, ctx.modes.n_dims());
-        self.p = *p0;
-        self.x = *x0;
-        self.p_short = *p0;
+        self.end = Rollout {
+            p: *p0,
+            x: *x0,
+            p_short: *p0,
+        };
     }
 
     /// Periods of the rollout, one from `budget` each. True when it has
@@ -146,7 +175,7 @@ impl<R: Real, S: Copy> Rollout<R, S> {
             }
             self.step += 1;
             if self.step == horizon.short {
-                self.p_short = self.p;
+                self.end.p_short = self.end.p;
             }
             if self.step >= horizon.long {
                 self.step = 0;
@@ -165,7 +194,7 @@ impl<R: Real, S: Copy> Rollout<R, S> {
         // Only the first `n_k` components of each difference are written;
         // the rest stay zero.
         let mut deltas = [Command::<R>::zeros(); MAX_GOALS];
-        let pose = ctx.kinematics.pose(&self.x);
+        let pose = ctx.kinematics.pose(&self.end.x);
         let Ok(n) = ctx
             .goals
             .deltas_from_cached(&pose, &mut self.cache, &mut deltas)
@@ -179,27 +208,12 @@ impl<R: Real, S: Copy> Rollout<R, S> {
                 *d = weigh(d, w);
             }
         }
-        if deltas.len() == self.p.len() {
+        let end = &mut self.end;
+        if deltas.len() == end.p.len() {
             let ev = Evidence::gather_normed(&self.seen, self.seen_norm, deltas, n_dims);
-            self.p = ctx.inference.update_with(&self.p, &ev, ctx.dt);
+            end.p = ctx.inference.update_with(&end.p, &ev, ctx.dt);
         }
-        self.x = ctx.kinematics.step_held(&self.x, &self.u);
+        end.x = ctx.kinematics.step_held(&end.x, &self.u);
         true
-    }
-
-    /// Ends a [`start`](Self::start)ed rollout at a result computed
-    /// elsewhere (the lane-wise projection, which runs several rollouts at
-    /// once with the same arithmetic as [`advance`](Self::advance)).
-    #[cfg(feature = "lanes")]
-    pub(crate) fn set_result(
-        &mut self,
-        p: GoalDistribution<R>,
-        p_short: GoalDistribution<R>,
-        x: S,
-    ) {
-        self.p = p;
-        self.p_short = p_short;
-        self.x = x;
-        self.step = 0;
     }
 }

@@ -10,7 +10,9 @@
 //! AVX-512 function: measured on an AVX-512 machine, eight lanes there were
 //! slower per rollout than four under AVX2 (R2, 4 rollouts: 1822 against
 //! 548 ns; R3, 6 rollouts: 940 against 630 ns, the core's
-//! `projection_bench`), and each function is one more compilation of the
+//! `projection_bench`), and again on a Zen 5 with `avx512f`, `dq`, `vl`
+//! and `bw` enabled, for batches of more than four only (the SE(3) study
+//! 20-25 % slower); and each function is one more compilation of the
 //! whole projection. Every lane computes what the scalar code
 //! computes, so the path never changes a result (`--simd off` checks it).
 //!

@@ -47,7 +47,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 const KEY_WORDS: usize = 1 + MAX_GOALS + 12 + MAX_DIMS + 1;
 
 /// Entries a thread's memo holds before it is emptied (a trial of the
-/// default study needs a few thousand; about 1 KB each).
+/// default study needs a few thousand; 248 bytes each and a
+/// 232-byte key).
 const MEMO_CAPACITY: usize = 1 << 14;
 
 /// A rollout's identity within one context: the bits of `p(t_a)`,
