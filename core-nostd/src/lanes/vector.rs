@@ -149,7 +149,14 @@ impl Vector for f64x4 {
 }
 
 /// `N` `f64` lanes as a plain array, operated on lane by lane with `f64`
-/// arithmetic that the compiler vectorises (`N` must be even).
+/// arithmetic that the compiler vectorises. Implemented for `N` = 4 and 8.
+///
+/// Each operation is written out lane by lane (`[a[0] + b[0], a[1] +
+/// b[1], ...]`), not as a loop over `N`: the projection inlines thousands of
+/// them into one function, and as loops the optimiser's loop passes, which
+/// revisit the whole function for every loop, took minutes per
+/// instantiation; straight-line lanes are the same IEEE operations, which
+/// the SLP vectoriser packs the same way.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
@@ -163,141 +170,182 @@ fn mask(b: bool) -> f64 {
     f64::from_bits((b as u64).wrapping_neg())
 }
 
-macro_rules! lanes_binop {
-    ($t:ident, $tr:ident, $f:ident, $e:ty, |$a:ident, $b:ident| $body:expr) => {
-        impl<const N: usize> $tr for $t<N> {
+/// `f64`s with `a`'s bits and `b`'s combined by `op`.
+#[inline(always)]
+fn bitwise(a: f64, b: f64, op: impl Fn(u64, u64) -> u64) -> f64 {
+    f64::from_bits(op(a.to_bits(), b.to_bits()))
+}
+
+/// Every operation of `Lanes<$n>` and `LaneBits<$n>`, one expression per
+/// lane index `$i` (the lanes `0..$n`, written out), the square root a
+/// pair `($p, $q)` at a time.
+macro_rules! lanes_impl {
+    ($n:literal; $($i:literal),+; $(($p:literal, $q:literal)),+) => {
+        impl Add for Lanes<$n> {
             type Output = Self;
             #[inline(always)]
-            fn $f(self, rhs: Self) -> Self {
+            fn add(self, r: Self) -> Self {
+                Lanes([$(self.0[$i] + r.0[$i]),+])
+            }
+        }
+        impl Sub for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, r: Self) -> Self {
+                Lanes([$(self.0[$i] - r.0[$i]),+])
+            }
+        }
+        impl Mul for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, r: Self) -> Self {
+                Lanes([$(self.0[$i] * r.0[$i]),+])
+            }
+        }
+        impl Div for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn div(self, r: Self) -> Self {
+                Lanes([$(self.0[$i] / r.0[$i]),+])
+            }
+        }
+        impl BitAnd for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn bitand(self, r: Self) -> Self {
+                Lanes([$(bitwise(self.0[$i], r.0[$i], |a, b| a & b)),+])
+            }
+        }
+        impl BitOr for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn bitor(self, r: Self) -> Self {
+                Lanes([$(bitwise(self.0[$i], r.0[$i], |a, b| a | b)),+])
+            }
+        }
+        impl Neg for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                Lanes([$(-self.0[$i]),+])
+            }
+        }
+        impl Not for Lanes<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn not(self) -> Self {
+                Lanes([$(f64::from_bits(!self.0[$i].to_bits())),+])
+            }
+        }
+        impl Add for LaneBits<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, r: Self) -> Self {
+                LaneBits([$(self.0[$i].wrapping_add(r.0[$i])),+])
+            }
+        }
+        impl BitAnd for LaneBits<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn bitand(self, r: Self) -> Self {
+                LaneBits([$(self.0[$i] & r.0[$i]),+])
+            }
+        }
+        impl BitOr for LaneBits<$n> {
+            type Output = Self;
+            #[inline(always)]
+            fn bitor(self, r: Self) -> Self {
+                LaneBits([$(self.0[$i] | r.0[$i]),+])
+            }
+        }
+        impl Bits for LaneBits<$n> {
+            #[inline(always)]
+            fn splat(x: u64) -> Self {
+                LaneBits([x; $n])
+            }
+            #[inline(always)]
+            fn unbounded_shr_scalar(self, n: u32) -> Self {
+                LaneBits([$(self.0[$i] >> n),+])
+            }
+            #[inline(always)]
+            fn unbounded_shl_scalar(self, n: u32) -> Self {
+                LaneBits([$(self.0[$i] << n),+])
+            }
+        }
+        impl Vector for Lanes<$n> {
+            type Bits = LaneBits<$n>;
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                Lanes([x; $n])
+            }
+            #[inline(always)]
+            fn to_bits(self) -> LaneBits<$n> {
+                LaneBits([$(self.0[$i].to_bits()),+])
+            }
+            #[inline(always)]
+            fn from_bits(b: LaneBits<$n>) -> Self {
+                Lanes([$(f64::from_bits(b.0[$i])),+])
+            }
+            #[inline(always)]
+            fn simd_lt(self, r: Self) -> Self {
+                Lanes([$(mask(self.0[$i] < r.0[$i])),+])
+            }
+            #[inline(always)]
+            fn simd_gt(self, r: Self) -> Self {
+                Lanes([$(mask(self.0[$i] > r.0[$i])),+])
+            }
+            #[inline(always)]
+            fn simd_ge(self, r: Self) -> Self {
+                Lanes([$(mask(self.0[$i] >= r.0[$i])),+])
+            }
+            #[inline(always)]
+            fn simd_eq(self, r: Self) -> Self {
+                Lanes([$(mask(self.0[$i] == r.0[$i])),+])
+            }
+            #[inline(always)]
+            fn is_nan(self) -> Self {
+                Lanes([$(mask(self.0[$i].is_nan())),+])
+            }
+            #[inline(always)]
+            fn select(self, if_true: Self, if_false: Self) -> Self {
+                Lanes([$({
+                    let m = self.0[$i].to_bits();
+                    f64::from_bits((m & if_true.0[$i].to_bits()) | (!m & if_false.0[$i].to_bits()))
+                }),+])
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                (0 $(| self.0[$i].to_bits())+) != 0
+            }
+            /// Two lanes at a time with `wide`'s `f64x2` square root
+            /// (`sqrtpd`, or `vsqrtpd` where AVX is enabled: never the
+            /// legacy-encoded scalar `sqrtsd` of `libm`'s x86 square root
+            /// in an AVX context).
+            #[inline(always)]
+            fn sqrt(self) -> Self {
                 let mut o = self.0;
-                for (o, &r) in o.iter_mut().zip(rhs.0.iter()) {
-                    let ($a, $b): ($e, $e) = (*o, r);
-                    *o = $body;
+                $(
+                    let [a, b] = f64x2::new([o[$p], o[$q]]).sqrt().to_array();
+                    (o[$p], o[$q]) = (a, b);
+                )+
+                Lanes(o)
+            }
+            #[inline(always)]
+            fn lane(self, i: usize) -> f64 {
+                // Out of range reads 0 (callers index below `LANES`): no panic.
+                self.0.get(i).copied().unwrap_or(0.0)
+            }
+            #[inline(always)]
+            fn with_lane(mut self, i: usize, x: f64) -> Self {
+                if let Some(slot) = self.0.get_mut(i) {
+                    *slot = x;
                 }
-                $t(o)
+                self
             }
         }
     };
 }
 
-lanes_binop!(Lanes, Add, add, f64, |a, b| a + b);
-lanes_binop!(Lanes, Sub, sub, f64, |a, b| a - b);
-lanes_binop!(Lanes, Mul, mul, f64, |a, b| a * b);
-lanes_binop!(Lanes, Div, div, f64, |a, b| a / b);
-lanes_binop!(Lanes, BitAnd, bitand, f64, |a, b| f64::from_bits(
-    a.to_bits() & b.to_bits()
-));
-lanes_binop!(Lanes, BitOr, bitor, f64, |a, b| f64::from_bits(
-    a.to_bits() | b.to_bits()
-));
-lanes_binop!(LaneBits, Add, add, u64, |a, b| a.wrapping_add(b));
-lanes_binop!(LaneBits, BitAnd, bitand, u64, |a, b| a & b);
-lanes_binop!(LaneBits, BitOr, bitor, u64, |a, b| a | b);
-
-impl<const N: usize> Neg for Lanes<N> {
-    type Output = Self;
-    #[inline(always)]
-    fn neg(self) -> Self {
-        Lanes(self.0.map(|a| -a))
-    }
-}
-
-impl<const N: usize> Not for Lanes<N> {
-    type Output = Self;
-    #[inline(always)]
-    fn not(self) -> Self {
-        Lanes(self.0.map(|a| f64::from_bits(!a.to_bits())))
-    }
-}
-
-impl<const N: usize> Bits for LaneBits<N> {
-    #[inline(always)]
-    fn splat(x: u64) -> Self {
-        LaneBits([x; N])
-    }
-    #[inline(always)]
-    fn unbounded_shr_scalar(self, n: u32) -> Self {
-        LaneBits(self.0.map(|a| a >> n))
-    }
-    #[inline(always)]
-    fn unbounded_shl_scalar(self, n: u32) -> Self {
-        LaneBits(self.0.map(|a| a << n))
-    }
-}
-
-macro_rules! lanes_cmp {
-    ($f:ident, |$a:ident, $b:ident| $body:expr) => {
-        #[inline(always)]
-        fn $f(self, rhs: Self) -> Self {
-            let mut o = self.0;
-            for (o, &r) in o.iter_mut().zip(rhs.0.iter()) {
-                let ($a, $b) = (*o, r);
-                *o = mask($body);
-            }
-            Lanes(o)
-        }
-    };
-}
-
-impl<const N: usize> Vector for Lanes<N> {
-    type Bits = LaneBits<N>;
-    const LANES: usize = N;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        Lanes([x; N])
-    }
-    #[inline(always)]
-    fn to_bits(self) -> LaneBits<N> {
-        LaneBits(self.0.map(f64::to_bits))
-    }
-    #[inline(always)]
-    fn from_bits(b: LaneBits<N>) -> Self {
-        Lanes(b.0.map(f64::from_bits))
-    }
-    lanes_cmp!(simd_lt, |a, b| a < b);
-    lanes_cmp!(simd_gt, |a, b| a > b);
-    lanes_cmp!(simd_ge, |a, b| a >= b);
-    lanes_cmp!(simd_eq, |a, b| a == b);
-    #[inline(always)]
-    fn is_nan(self) -> Self {
-        Lanes(self.0.map(|a| mask(a.is_nan())))
-    }
-    #[inline(always)]
-    fn select(self, if_true: Self, if_false: Self) -> Self {
-        let mut o = self.0;
-        for ((o, t), f) in o.iter_mut().zip(if_true.0).zip(if_false.0) {
-            let m = o.to_bits();
-            *o = f64::from_bits((m & t.to_bits()) | (!m & f.to_bits()));
-        }
-        Lanes(o)
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.0.iter().fold(0, |acc, m| acc | m.to_bits()) != 0
-    }
-    /// Two lanes at a time with `wide`'s `f64x2` square root (`sqrtpd`, or
-    /// `vsqrtpd` where AVX is enabled: never the legacy-encoded scalar
-    /// `sqrtsd` of `libm`'s x86 square root in an AVX context).
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        const { assert!(N.is_multiple_of(2), "Lanes<N> needs an even N") };
-        let mut o = self.0;
-        for pair in o.chunks_exact_mut(2) {
-            let r = f64x2::new([pair[0], pair[1]]).sqrt().to_array();
-            pair.copy_from_slice(&r);
-        }
-        Lanes(o)
-    }
-    #[inline(always)]
-    fn lane(self, i: usize) -> f64 {
-        // Out of range reads 0 (callers index below `LANES`): no panic.
-        self.0.get(i).copied().unwrap_or(0.0)
-    }
-    #[inline(always)]
-    fn with_lane(mut self, i: usize, x: f64) -> Self {
-        if let Some(slot) = self.0.get_mut(i) {
-            *slot = x;
-        }
-        self
-    }
-}
+lanes_impl!(4; 0, 1, 2, 3; (0, 1), (2, 3));
+lanes_impl!(8; 0, 1, 2, 3, 4, 5, 6, 7; (0, 1), (2, 3), (4, 5), (6, 7));
