@@ -16,8 +16,9 @@
 //! rollouts. A rollout is a function of its command, the snapshot `(p, x)`,
 //! the horizon and the context (the space and its dimension count, the
 //! goals, the inference, the period and the weights); the
-//! memo keys on the exact bits of all of them, so a hit returns exactly
-//! the rollout a projection would. It is kept per thread (a trial's
+//! memo keys on the exact bits of all of them (the context when it is
+//! entered, then the snapshot, then the command and horizon), so a hit
+//! returns exactly the rollout a projection would. It is kept per thread (a trial's
 //! conditions run one after the other on one thread), emptied when the
 //! context changes (a new trial has new goals) and when it is full. Only
 //! point robots ([`Kinematics::point_robot`]) are memoised: their state's
@@ -41,27 +42,45 @@ use std::any::Any;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// Words of a memo key: the length of `p`, `p` (at most [`MAX_GOALS`]),
-/// the pose (at most 12: SE(3)'s position and rotation matrix), the
-/// command and the horizon.
-const KEY_WORDS: usize = 1 + MAX_GOALS + 12 + MAX_DIMS + 1;
+/// Words of a snapshot's key: the length of `p`, `p` (at most
+/// [`MAX_GOALS`]) and the pose (at most 12: SE(3)'s position and rotation
+/// matrix).
+const SNAPSHOT_WORDS: usize = 1 + MAX_GOALS + 12;
 
-/// Entries a thread's memo holds before it is emptied (a trial of the
-/// default study needs a few thousand; 248 bytes each and a
-/// 232-byte key).
+/// Words of a rollout's key within its snapshot: the command and the
+/// horizon.
+const TAIL_WORDS: usize = MAX_DIMS + 1;
+
+/// Rollouts a thread's memo holds before it is emptied (a trial of the
+/// default study needs a few thousand; 248 bytes each and a 56-byte key,
+/// beside a 168-byte key per snapshot).
 const MEMO_CAPACITY: usize = 1 << 14;
 
-/// A rollout's identity within one context: the bits of `p(t_a)`,
-/// `x_r(t_a)`, the command and the horizon.
-type Key = [u64; KEY_WORDS];
+/// A snapshot's identity within one context: the bits of `p(t_a)` and
+/// `x_r(t_a)`.
+type SnapshotKey = [u64; SNAPSHOT_WORDS];
+
+/// A rollout's identity within its snapshot: the bits of the command and
+/// the horizon.
+type Tail = [u64; TAIL_WORDS];
+
+/// The rollouts projected from one snapshot, by their tails.
+type FromSnapshot<R, S> = Vec<(Tail, Rollout<R, S>)>;
 
 /// One thread's rollouts of one context, for one precision and state type.
+///
+/// Keyed in two levels, the snapshot and then the command: a selection
+/// looks its snapshot up once and compares each command's seven words with
+/// those projected from it (a handful), rather than hashing the whole
+/// 28-word identity twice per rollout.
 struct Memo<R: Real, S: Copy> {
     /// The context's serialised bytes.
     context: Vec<u8>,
     /// Where the next call's context is serialised, to compare.
     scratch: Vec<u8>,
-    rollouts: FxHashMap<Key, Rollout<R, S>>,
+    snapshots: FxHashMap<SnapshotKey, FromSnapshot<R, S>>,
+    /// Rollouts held, over every snapshot.
+    len: usize,
 }
 
 thread_local! {
@@ -130,7 +149,8 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 Box::new(Memo::<R, K::State> {
                     context: Vec::new(),
                     scratch: Vec::new(),
-                    rollouts: FxHashMap::default(),
+                    snapshots: FxHashMap::default(),
+                    len: 0,
                 })
             };
             let boxed = slot.get_or_insert_with(fresh);
@@ -146,14 +166,14 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 return;
             }
             let pose = ctx.kinematics.pose(at.x0);
-            let prefix = KeyPrefix::new(at, &pose);
+            let known = memo.snapshots.entry(snapshot_key(at, &pose)).or_default();
             // The rollouts not found, projected together afterwards.
             let mut missing = [0usize; BATCH];
             let mut missing_commands = [Command::<R>::zeros(); BATCH];
             let mut n = 0;
             for (i, u) in commands.iter().enumerate() {
-                let k = prefix.key(u, horizon);
-                if let Some(found) = memo.rollouts.get(&k) {
+                let t = tail(u, horizon);
+                if let Some((_, found)) = known.iter().find(|(k, _)| *k == t) {
                     emit(i, found);
                 } else if let (Some(m), Some(c)) = (missing.get_mut(n), missing_commands.get_mut(n))
                 {
@@ -163,7 +183,6 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 }
             }
             let n = n.min(BATCH);
-            let rollouts = &mut memo.rollouts;
             project_point(
                 robot,
                 ctx,
@@ -171,14 +190,13 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 horizon,
                 &missing_commands[..n],
                 &mut |j, r| {
-                    // Rebuilt rather than kept: a key is the shared words
-                    // and seven more, cheaper than a zeroed array of them.
                     if let (Some(&i), Some(u)) = (missing.get(j), missing_commands.get(j)) {
-                        rollouts.insert(prefix.key(u, horizon), *r);
+                        known.push((tail(u, horizon), *r));
                         emit(i, r);
                     }
                 },
             );
+            memo.len += n;
             LOOKUPS.fetch_add(commands.len() as u64, Ordering::Relaxed);
             HITS.fetch_add((commands.len() - n) as u64, Ordering::Relaxed);
         });
@@ -208,8 +226,9 @@ impl<R: Real, S: Copy> Memo<R, S> {
             return false;
         };
         self.scratch = bytes;
-        if self.context != self.scratch || self.rollouts.len() >= MEMO_CAPACITY {
-            self.rollouts.clear();
+        if self.context != self.scratch || self.len >= MEMO_CAPACITY {
+            self.snapshots.clear();
+            self.len = 0;
             std::mem::swap(&mut self.context, &mut self.scratch);
         }
         true
@@ -235,49 +254,37 @@ fn project_point<R: Real, K: Kinematics<R>>(
     Serial.project(ctx, at, horizon, commands, emit);
 }
 
-/// The words every key of one snapshot shares: the length of `p`, `p`
-/// and the pose; a command's key adds the command and the horizon after
-/// them.
-struct KeyPrefix {
-    words: Key,
-    /// Where the command's words start.
-    len: usize,
+/// The key of the snapshot `(p(t_a), x_r(t_a))`: the length of `p`, `p`
+/// and the pose, in that order. The context fixes the space (so the
+/// pose's word count), so every word has a fixed position, and two keys
+/// are equal only when the snapshots are.
+fn snapshot_key<R: Real>(at: &Snapshot<'_, R, impl Copy>, pose: &Pose<R>) -> SnapshotKey {
+    let mut words = [0u64; SNAPSHOT_WORDS];
+    let snapshot = [at.p0.len() as u64].into_iter().chain(
+        at.p0
+            .probabilities()
+            .iter()
+            .copied()
+            .chain(pose_words(pose))
+            .map(Real::to_bits64),
+    );
+    for (slot, w) in words.iter_mut().zip(snapshot) {
+        *slot = w;
+    }
+    words
 }
 
-impl KeyPrefix {
-    fn new<R: Real>(at: &Snapshot<'_, R, impl Copy>, pose: &Pose<R>) -> Self {
-        let mut words = [0u64; KEY_WORDS];
-        let snapshot = [at.p0.len() as u64].into_iter().chain(
-            at.p0
-                .probabilities()
-                .iter()
-                .copied()
-                .chain(pose_words(pose))
-                .map(Real::to_bits64),
-        );
-        let mut len = 0;
-        for (slot, w) in words.iter_mut().zip(snapshot) {
-            *slot = w;
-            len += 1;
-        }
-        Self { words, len }
+/// The key of `u` held for `horizon`, within its snapshot.
+fn tail<R: Real>(u: &Command<R>, horizon: Horizon) -> Tail {
+    let mut k = [0u64; TAIL_WORDS];
+    let words = u
+        .iter()
+        .map(|x| x.to_bits64())
+        .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
+    for (slot, w) in k.iter_mut().zip(words) {
+        *slot = w;
     }
-
-    /// The key of `u` held for `horizon` from this snapshot. The length of
-    /// `p` comes first, and the context fixes the space (so the pose's
-    /// word count): every word has a fixed position, and two keys are
-    /// equal only when the rollouts' inputs are.
-    fn key<R: Real>(&self, u: &Command<R>, horizon: Horizon) -> Key {
-        let mut k = self.words;
-        let tail = u
-            .iter()
-            .map(|x| x.to_bits64())
-            .chain([u64::from(horizon.short) << 16 | u64::from(horizon.long)]);
-        for (slot, w) in k.iter_mut().skip(self.len).zip(tail) {
-            *slot = w;
-        }
-        k
-    }
+    k
 }
 
 /// The pose's numbers in a fixed order.
