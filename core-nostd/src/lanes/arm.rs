@@ -20,7 +20,7 @@
 //! them at the lane's orientation (the scalar rollout's cache recomputes
 //! them whenever the orientation's bits change, with the same result).
 
-use super::projection::{Held, Scene, lane_array};
+use super::projection::{Held, LaneEvidence, Scene, lane_array};
 use super::rotation::{Mat3, cross3, mul3};
 use super::{Vector, cos, fabs, fmax, fmin, sin};
 use crate::arm::{Arm, Joints};
@@ -167,13 +167,14 @@ impl ArmLanes {
         let mut p_short = p;
         let mut q: [V; N] = core::array::from_fn(|i| V::splat(q0[i]));
         let mut logs = [[zero; 3]; MAX_GOALS];
+        let mut ev = LaneEvidence::zeroed();
         // `Rollout::advance` steps before it checks the horizon (see
         // `Scene::advance`).
         for s in 1..=horizon.long.max(1) {
             let f = self.frames(&q);
             scene.logs_at(&f.rot, &mut logs);
             let tip = f.origin[N - 1];
-            let ev = scene.evidence::<V, 6>(&tip, zero, Some(&logs), &held);
+            scene.evidence::<V, 6>(&tip, zero, Some(&logs), &held, &mut ev);
             p = scene.update(ctx, &p, &ev);
             q = self.step(&q, &f, &u, ctx.dt);
             if s == horizon.short {

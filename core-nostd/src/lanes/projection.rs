@@ -190,6 +190,9 @@ pub(super) struct Scene {
     weights: Option<Command<f64>>,
     /// `p(t_a)`.
     pub(super) p0: [f64; MAX_GOALS],
+    /// `1 / n_g`, the uniform distribution's probability (a division the
+    /// periods would otherwise repeat).
+    uniform: f64,
     /// Whether [`GoalDistribution::from_weights_floored`] applies its floor.
     floor_ok: bool,
     floor: f64,
@@ -235,6 +238,19 @@ pub(super) struct LaneEvidence<V> {
     moving: V,
 }
 
+impl<V: Vector> LaneEvidence<V> {
+    /// No evidence yet: every goal's entry zero.
+    pub(super) fn zeroed() -> Self {
+        let zero = V::splat(0.0);
+        Self {
+            cos: [zero; MAX_GOALS],
+            has_cos: [zero; MAX_GOALS],
+            distance: [zero; MAX_GOALS],
+            moving: zero,
+        }
+    }
+}
+
 impl Scene {
     fn new(
         ctx: &SelectionContext<'_, f64, PointRobot>,
@@ -272,6 +288,7 @@ impl Scene {
             x_rotation: Matrix3::identity(),
             weights: ctx.weights.copied(),
             p0: [0.0; MAX_GOALS],
+            uniform: 1.0 / n as f64,
             floor: ctx.inference.floor(),
             floor_ok: false,
         };
@@ -487,6 +504,7 @@ impl Scene {
         let mut rotation: Mat3<V> =
             core::array::from_fn(|i| core::array::from_fn(|j| V::splat(r0[(i, j)])));
         let mut logs = [[V::splat(0.0); 3]; MAX_GOALS];
+        let mut ev = LaneEvidence::zeroed();
         let mut p_short = p;
         // `Rollout::advance` steps before it checks the horizon: a zero
         // `long` still runs one period, and a `short` it never reaches
@@ -499,7 +517,7 @@ impl Scene {
             if turned {
                 self.logs_at(&rotation, &mut logs);
             }
-            let ev = self.evidence::<V, D>(&pos, heading, turned.then_some(&logs), held);
+            self.evidence::<V, D>(&pos, heading, turned.then_some(&logs), held, &mut ev);
             p = self.update(ctx, &p, &ev);
             for (x, &d) in pos.iter_mut().zip(held.displacement.iter()) {
                 *x = *x + d;
@@ -548,7 +566,10 @@ impl Scene {
     }
 
     /// `GoalSet::deltas_from_cached`, `weigh` and
-    /// `Evidence::gather_normed`, lane by lane.
+    /// `Evidence::gather_normed`, lane by lane, into `ev`: its first `n`
+    /// goals and `moving` (the rest are never read). Written in place, not
+    /// returned: an 800-byte value zeroed and copied out every period cost
+    /// a twentieth of an R2 rollout's instructions.
     #[cfg_attr(not(debug_assertions), inline(always))]
     #[cfg_attr(debug_assertions, inline(never))]
     pub(super) fn evidence<V: Vector, const D: usize>(
@@ -557,15 +578,11 @@ impl Scene {
         heading: V,
         logs: Option<&[[V; 3]; MAX_GOALS]>,
         held: &Held<V>,
-    ) -> LaneEvidence<V> {
+        ev: &mut LaneEvidence<V>,
+    ) {
         let zero = V::splat(0.0);
         let moving = held.seen_norm.simd_gt(zero);
-        let mut ev = LaneEvidence {
-            cos: [zero; MAX_GOALS],
-            has_cos: [zero; MAX_GOALS],
-            distance: [zero; MAX_GOALS],
-            moving,
-        };
+        ev.moving = moving;
         let n_trans = match self.space {
             Space::R2 | Space::Se2 => 2,
             Space::R3 | Space::Se3 => 3,
@@ -633,7 +650,6 @@ impl Scene {
             let v = dot / (held.seen_norm * dn);
             *c = fmin(fmax(v, V::splat(-1.0)), V::splat(1.0));
         }
-        ev
     }
 
     /// `Inference::update_with`, lane by lane.
@@ -649,7 +665,7 @@ impl Scene {
         let one = V::splat(1.0);
         let half = V::splat(0.5);
         let n = self.n;
-        let uniform = [V::splat(1.0 / n as f64); MAX_GOALS];
+        let uniform = [V::splat(self.uniform); MAX_GOALS];
         let directedness = |i: usize| {
             let (c, has) = (at(&ev.cos, i), at(&ev.has_cos, i));
             has.select((one + c) * half, half)
@@ -702,7 +718,7 @@ impl Scene {
                 let tau = ev
                     .moving
                     .select(V::splat(d.tau_moving), V::splat(d.tau_idle));
-                let rest = V::splat(1.0 / n as f64);
+                let rest = V::splat(self.uniform);
                 let lambda = V::splat(d.lambda);
                 let dt = V::splat(ctx.dt);
                 for (i, (wi, &pi)) in w.iter_mut().zip(p.iter()).enumerate().take(n) {
