@@ -52,8 +52,8 @@ const SNAPSHOT_WORDS: usize = 1 + MAX_GOALS + 12;
 const TAIL_WORDS: usize = MAX_DIMS + 1;
 
 /// Rollouts a thread's memo holds before it is emptied (a trial of the
-/// default study needs a few thousand; 248 bytes each and a 56-byte key,
-/// beside a 168-byte key per snapshot).
+/// default study needs a few thousand; 248 bytes each, a 56-byte key and a
+/// link, beside a 168-byte key per snapshot: about 5 MB when full).
 const MEMO_CAPACITY: usize = 1 << 14;
 
 /// A snapshot's identity within one context: the bits of `p(t_a)` and
@@ -64,23 +64,30 @@ type SnapshotKey = [u64; SNAPSHOT_WORDS];
 /// the horizon.
 type Tail = [u64; TAIL_WORDS];
 
-/// The rollouts projected from one snapshot, by their tails.
-type FromSnapshot<R, S> = Vec<(Tail, Rollout<R, S>)>;
+/// One memoised rollout: its tail, the rollout, and the next entry of
+/// the same snapshot (an index into [`Memo::entries`]).
+struct Entry<R: Real, S: Copy> {
+    tail: Tail,
+    rollout: Rollout<R, S>,
+    next: Option<u32>,
+}
 
 /// One thread's rollouts of one context, for one precision and state type.
 ///
 /// Keyed in two levels, the snapshot and then the command: a selection
 /// looks its snapshot up once and compares each command's seven words with
 /// those projected from it (a handful), rather than hashing the whole
-/// 28-word identity twice per rollout.
+/// 28-word identity twice per rollout. A snapshot's rollouts are a chain
+/// through one growing arena, not a vector each: no allocation per
+/// snapshot.
 struct Memo<R: Real, S: Copy> {
     /// The context's serialised bytes.
     context: Vec<u8>,
     /// Where the next call's context is serialised, to compare.
     scratch: Vec<u8>,
-    snapshots: FxHashMap<SnapshotKey, FromSnapshot<R, S>>,
-    /// Rollouts held, over every snapshot.
-    len: usize,
+    /// Each snapshot's most recent entry.
+    snapshots: FxHashMap<SnapshotKey, u32>,
+    entries: Vec<Entry<R, S>>,
 }
 
 thread_local! {
@@ -150,7 +157,8 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                     context: Vec::new(),
                     scratch: Vec::new(),
                     snapshots: FxHashMap::default(),
-                    len: 0,
+                    // Room for an R2 trial's rollouts without growing.
+                    entries: Vec::with_capacity(1024),
                 })
             };
             let boxed = slot.get_or_insert_with(fresh);
@@ -166,14 +174,14 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 return;
             }
             let pose = ctx.kinematics.pose(at.x0);
-            let known = memo.snapshots.entry(snapshot_key(at, &pose)).or_default();
+            let key = snapshot_key(at, &pose);
+            let head = memo.snapshots.get(&key).copied();
             // The rollouts not found, projected together afterwards.
             let mut missing = [0usize; BATCH];
             let mut missing_commands = [Command::<R>::zeros(); BATCH];
             let mut n = 0;
             for (i, u) in commands.iter().enumerate() {
-                let t = tail(u, horizon);
-                if let Some((_, found)) = known.iter().find(|(k, _)| *k == t) {
+                if let Some(found) = memo.find(head, &tail(u, horizon)) {
                     emit(i, found);
                 } else if let (Some(m), Some(c)) = (missing.get_mut(n), missing_commands.get_mut(n))
                 {
@@ -183,6 +191,8 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 }
             }
             let n = n.min(BATCH);
+            let entries = &mut memo.entries;
+            let mut last = head;
             project_point(
                 robot,
                 ctx,
@@ -191,12 +201,25 @@ impl<R: Real, K: Kinematics<R>> Projector<R, K> for HostProjector {
                 &missing_commands[..n],
                 &mut |j, r| {
                     if let (Some(&i), Some(u)) = (missing.get(j), missing_commands.get(j)) {
-                        known.push((tail(u, horizon), *r));
+                        // The arena is emptied before it reaches
+                        // MEMO_CAPACITY (< 2^32) plus one batch.
+                        if let Ok(index) = u32::try_from(entries.len()) {
+                            entries.push(Entry {
+                                tail: tail(u, horizon),
+                                rollout: *r,
+                                next: last,
+                            });
+                            last = Some(index);
+                        }
                         emit(i, r);
                     }
                 },
             );
-            memo.len += n;
+            if last != head
+                && let Some(l) = last
+            {
+                memo.snapshots.insert(key, l);
+            }
             LOOKUPS.fetch_add(commands.len() as u64, Ordering::Relaxed);
             HITS.fetch_add((commands.len() - n) as u64, Ordering::Relaxed);
         });
@@ -226,12 +249,23 @@ impl<R: Real, S: Copy> Memo<R, S> {
             return false;
         };
         self.scratch = bytes;
-        if self.context != self.scratch || self.len >= MEMO_CAPACITY {
+        if self.context != self.scratch || self.entries.len() >= MEMO_CAPACITY {
             self.snapshots.clear();
-            self.len = 0;
+            self.entries.clear();
             std::mem::swap(&mut self.context, &mut self.scratch);
         }
         true
+    }
+
+    /// The rollout of `tail` in the chain from entry `at`.
+    fn find(&self, mut at: Option<u32>, tail: &Tail) -> Option<&Rollout<R, S>> {
+        while let Some(e) = at.and_then(|i| self.entries.get(i as usize)) {
+            if e.tail == *tail {
+                return Some(&e.rollout);
+            }
+            at = e.next;
+        }
+        None
     }
 }
 
