@@ -4,9 +4,10 @@
 //! The whole projection is checked as the two lane types host-sim runs,
 //! `Lanes<4>` (its AVX2 path) and `f64x4` (the SSE2 baseline); the kernels
 //! are also checked as `Lanes<8>` (`tests.rs`, `rotation_tests.rs`). An
-//! inlined projection is one very large function for the optimiser, and an
-//! eight-lane instance that nothing runs would add minutes to every build
-//! of these tests.
+//! inlined projection is one very large function for the optimiser (each
+//! took minutes to optimise while `Lanes<N>`'s operations were loops; less
+//! since they are written out lane by lane, `vector.rs`), so an eight-lane
+//! instance that nothing runs is not built.
 
 use super::projection::{project_point, wrap_angle};
 use super::{Lanes, Projected, Vector, f64x4, project, project_scalar};
