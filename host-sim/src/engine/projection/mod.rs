@@ -15,14 +15,14 @@
 //! project the same vertices), so their selections project the same
 //! rollouts. A rollout is a function of its command, the snapshot `(p, x)`,
 //! the horizon and the context (the space and its dimension count, the
-//! goals, the inference, the period and the weights); the
-//! memo keys on the exact bits of all of them (the context when it is
-//! entered, then the snapshot, then the command and horizon), so a hit
-//! returns exactly the rollout a projection would. It is kept per thread (a trial's
-//! conditions run one after the other on one thread), emptied when the
-//! context changes (a new trial has new goals) and when it is full. Only
-//! point robots ([`Kinematics::point_robot`]) are memoised: their state's
-//! bits are the pose's.
+//! goals, the inference, the period and the weights); the memo keys on the
+//! exact bits of all of them (the context when it is entered, then the
+//! snapshot, then the command and horizon), so a hit returns exactly the
+//! rollout a projection would. It is kept per thread (a trial's conditions
+//! run one after the other on one thread), emptied when the context
+//! changes (a new trial has new goals) and when it is full. Only point
+//! robots ([`Kinematics::point_robot`]) are memoised: their state's bits
+//! are the pose's.
 //!
 //! ## Lanes
 //!
