@@ -172,6 +172,24 @@ impl fmt::Display for TickError {
 
 impl core::error::Error for TickError {}
 
+/// Why the mode-selection scheme cannot be changed now. Nothing changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SchemeError {
+    /// A sliced selection is under way: it was started under the current
+    /// scheme and finishes under it.
+    Selecting,
+}
+
+impl fmt::Display for SchemeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Selecting => f.write_str("a mode selection is under way"),
+        }
+    }
+}
+
+impl core::error::Error for SchemeError {}
+
 /// What one tick produces.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "R: Real")]
@@ -441,6 +459,28 @@ impl<R: Real, K: Kinematics<R>> Controller<R, K> {
         self.job.is_some()
     }
 
+    /// Whether the next tick runs mode selection: starts one (every
+    /// `select_every` ticks) or continues a sliced one. Only such a tick
+    /// reads the scheme, so two controllers in the same state whose
+    /// configurations differ only in `scheme` tick alike until one of
+    /// these ticks chooses differently (a host runs such conditions as one
+    /// episode until then).
+    pub fn selects_next(&self) -> bool {
+        let every = u32::from(self.config.select_every);
+        self.job.is_some() || (every > 0 && self.ticks.is_multiple_of(every))
+    }
+
+    /// Changes the mode-selection scheme, from the next selection on.
+    /// Refused while a sliced selection is under way (it finishes under
+    /// the scheme it started with); nothing changes then.
+    pub fn set_scheme(&mut self, scheme: SelectionScheme) -> Result<(), SchemeError> {
+        if self.job.is_some() {
+            return Err(SchemeError::Selecting);
+        }
+        self.config.scheme = scheme;
+        Ok(())
+    }
+
     /// Sets the mode by hand (a user's manual switch). Out of range: rejected,
     /// nothing changes.
     pub fn set_mode(&mut self, mode: usize) -> Result<(), ModeError> {
@@ -618,6 +658,76 @@ mod tests {
         }
         assert_eq!(last.unwrap().mode, a.mode);
         assert!(last.unwrap().mode_changed);
+    }
+
+    /// `controller`'s goals, modes and start, with `scheme` and a selection
+    /// budget of `budget` projection steps a tick.
+    fn controller_with(scheme: SelectionScheme, budget: u32) -> Controller<f64, PointRobot> {
+        let (c, start) = controller();
+        let mut cfg = *c.config();
+        cfg.scheme = scheme;
+        cfg.selection_budget = budget;
+        Controller::new(
+            PointRobot { space: Space::R2 },
+            cfg,
+            c.goals().clone(),
+            ModeSet::singles(2).unwrap(),
+            0,
+            &start,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_changed_scheme_ticks_as_one_built_with_it() {
+        // From the start, pushing along x: KL asks for y (mode 1), which
+        // separates the goals (0.5, +-0.3); GRD keeps x (mode 0), the
+        // larger pull toward both. A GRD controller switched to KL before
+        // its first tick then ticks as the KL controller does, bit for bit.
+        let (_, start) = controller();
+        let mut grd = controller_with(SelectionScheme::Greedy, 0);
+        let mut switched = controller_with(SelectionScheme::Greedy, 0);
+        let mut kl = controller_with(SelectionScheme::Kl, 0);
+        assert_eq!(switched.set_scheme(SelectionScheme::Kl), Ok(()));
+        let mut u = Command::zeros();
+        u[0] = 0.2;
+        let g = grd.tick(&u, &start).unwrap();
+        let mut x = start;
+        for t in 0..12 {
+            let k = kl.tick(&u, &x).unwrap();
+            assert_eq!(switched.tick(&u, &x).unwrap(), k, "tick {t}");
+            if t == 0 {
+                assert_eq!((g.mode, k.mode), (0, 1));
+            }
+            x = x.step(&k.command, 0.1);
+        }
+    }
+
+    #[test]
+    fn selects_next_follows_the_cadence_and_a_sliced_selection() {
+        let (mut c, start) = controller();
+        let mut u = Command::zeros();
+        u[0] = 0.2;
+        // The paper's cadence: ticks 0, 4 and 8 select.
+        for t in 0..9 {
+            assert_eq!(c.selects_next(), t % 4 == 0, "tick {t}");
+            c.tick(&u, &start).unwrap();
+        }
+        // With 10 projection steps a tick, a KL selection (40 steps) runs
+        // over ticks 0 to 3 and the next over ticks 4 to 7: every tick
+        // selects, and while one runs the scheme cannot change, and is kept.
+        let mut sliced = controller_with(SelectionScheme::Kl, 10);
+        for t in 0..6 {
+            assert!(sliced.selects_next(), "tick {t}");
+            sliced.tick(&u, &start).unwrap();
+            if t < 3 {
+                assert_eq!(
+                    sliced.set_scheme(SelectionScheme::Greedy),
+                    Err(SchemeError::Selecting)
+                );
+                assert_eq!(sliced.config().scheme, SelectionScheme::Kl);
+            }
+        }
     }
 
     /// Runs the paper's user toward goal 0 from `start` for `ticks` ticks;

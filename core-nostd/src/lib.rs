@@ -139,7 +139,9 @@ pub mod settle;
 pub mod trace;
 
 pub use blend::{AlphaRamp, Autonomy, BlendError};
-pub use controller::{ConfigError, Controller, ControllerConfig, TickError, TickOutput};
+pub use controller::{
+    ConfigError, Controller, ControllerConfig, SchemeError, TickError, TickOutput,
+};
 pub use distribution::{DistributionError, GoalDistribution};
 pub use inference::{BayesParams, DnfParams, Inference, InferenceError, Likelihood};
 pub use mode::{ControlMode, ModeError, ModeSet};

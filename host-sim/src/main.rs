@@ -27,6 +27,11 @@ struct Cli {
     /// are identical either way.
     #[arg(long, global = true, value_enum, default_value_t = Switch::On)]
     memo: Switch,
+    /// Whether a trial's conditions that differ only in their scheme run
+    /// as one episode until their choices differ; the results are
+    /// identical either way.
+    #[arg(long, global = true, value_enum, default_value_t = Switch::On)]
+    branch: Switch,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -110,6 +115,7 @@ fn run() -> Result<()> {
     let quiet = cli.quiet;
     host_sim::engine::projection::set_lanes(cli.simd == Simd::Auto);
     host_sim::engine::projection::set_memo(cli.memo == Switch::On);
+    host_sim::engine::branch::set_branching(cli.branch == Switch::On);
     match cli.command.unwrap_or(Command::Study(Default::default())) {
         Command::Study(a) => commands::study::run(a, quiet),
         Command::Trial(a) => commands::trial::run(a),

@@ -1,8 +1,9 @@
 //! The host's projection of mode selection never changes a result: the
 //! study's rows are byte for byte the same with rollouts across SIMD lanes
 //! or one at a time (`--simd`), with or without the memo a trial's
-//! conditions share (`--memo`), and with the sampled-user projection (more
-//! rollouts per selection than one batch holds).
+//! conditions share (`--memo`), with or without their common ticks run
+//! once (`--branch`), and with the sampled-user projection (more rollouts
+//! per selection than one batch holds).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -38,11 +39,16 @@ fn every_projection_path_gives_the_same_rows() {
     for config in [None, Some(sampled.as_path())] {
         let reference = study(
             &base.join("ref"),
-            &["--simd", "off", "--memo", "off"],
+            &["--simd", "off", "--memo", "off", "--branch", "off"],
             config,
         );
         assert!(reference.len() > 1000, "a study's rows");
-        for flags in [&["--simd", "off"][..], &["--memo", "off"], &[]] {
+        for flags in [
+            &["--simd", "off"][..],
+            &["--memo", "off"],
+            &["--branch", "off"],
+            &[],
+        ] {
             let rows = study(&base.join("run"), flags, config);
             assert!(rows == reference, "{flags:?} {config:?}: rows differ");
         }

@@ -2,6 +2,7 @@
 //! both studies, through the same engine the studies use.
 
 use crate::engine::Study;
+use crate::engine::branch::take_tick_counts;
 use crate::engine::projection::take_memo_counts;
 use crate::studies::arm::ArmStudy;
 use crate::studies::arm::config::ArmConfig;
@@ -85,35 +86,37 @@ fn time_study<S: Study>(
             );
         }
     }
-    // As the study runs them: a trial's conditions one after the other on
-    // one thread, so they share the memo.
-    say!("group                           every condition  ms/trial  rollouts found in the memo");
+    // As the study runs them: a trial's conditions on one thread, so they
+    // share the memo and the ticks they have in common.
+    say!(
+        "group                           every condition  ms/trial  rollouts found in the memo  ticks shared"
+    );
     for g in study.groups() {
         let setups: Vec<S::Trial> = (0..trials)
             .map(|i| study.draw(g, i))
             .collect::<Result<_>>()?;
         let conditions = study.conditions();
         take_memo_counts();
+        take_tick_counts();
         let t0 = Instant::now();
         pool.install(|| {
             setups
                 .par_iter()
-                .map(|t| {
-                    conditions
-                        .iter()
-                        .try_for_each(|&c| study.run(t, c, false).map(|_| ()))
-                })
+                .map(|t| study.run_conditions(t, &conditions, false).map(|_| ()))
                 .collect::<Result<Vec<()>>>()
         })?;
         let dt = t0.elapsed().as_secs_f64();
-        let (lookups, hits) = take_memo_counts();
-        let rate = if lookups > 0 {
-            format!("{:.1} % of {lookups}", 100.0 * hits as f64 / lookups as f64)
-        } else {
-            "-".to_string()
+        let share = |(all, part): (u64, u64)| {
+            if all > 0 {
+                format!("{:.1} % of {all}", 100.0 * part as f64 / all as f64)
+            } else {
+                "-".to_string()
+            }
         };
+        let rate = share(take_memo_counts());
+        let ticks = share(take_tick_counts());
         say!(
-            "{:<31} {:>15} {:>9.3}  {rate}",
+            "{:<31} {:>15} {:>9.3}  {rate:<26}  {ticks}",
             g.title(),
             conditions.len(),
             1000.0 * dt / setups.len() as f64

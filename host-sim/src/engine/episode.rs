@@ -11,9 +11,10 @@ use crate::engine::user::SimulatedUser;
 use anyhow::{Context, Result, anyhow};
 use intent_core::{
     Command, ControlMode, Controller, ControllerConfig, GoalSet, Kinematics, ModeSet, Pose, Real,
-    TickOutput,
+    SelectionScheme, TickOutput,
 };
 use serde::Serialize;
+use std::sync::Arc;
 
 /// One trial's setting for one controller.
 #[derive(Debug, Clone)]
@@ -117,12 +118,33 @@ pub trait LinkPool<K: Kinematics<f32> + Clone>: std::fmt::Debug + Send + Sync {
 }
 
 /// The core's controller, in this process.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct InProcess<R: Real, K: Kinematics<R> + Clone>(Option<Controller<R, K>>);
 
 impl<R: Real, K: Kinematics<R> + Clone> Default for InProcess<R, K> {
     fn default() -> Self {
         Self(None)
+    }
+}
+
+impl<R: Real, K: Kinematics<R> + Clone> InProcess<R, K> {
+    fn controller(&mut self) -> Result<&mut Controller<R, K>> {
+        self.0
+            .as_mut()
+            .ok_or_else(|| anyhow!("controller not started"))
+    }
+
+    /// Whether the controller's next tick runs mode selection
+    /// ([`Controller::selects_next`]); false before the start.
+    pub fn selects_next(&self) -> bool {
+        self.0.as_ref().is_some_and(|c| c.selects_next())
+    }
+
+    /// Changes the controller's scheme ([`Controller::set_scheme`]).
+    pub fn set_scheme(&mut self, scheme: SelectionScheme) -> Result<()> {
+        self.controller()?
+            .set_scheme(scheme)
+            .map_err(|e| anyhow!("scheme: {e}"))
     }
 }
 
@@ -209,9 +231,11 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
 /// [`drive`]'s loop one control period at a time, for a caller that owns
 /// the loop (a reinforcement-learning environment stepping on an agent's
 /// commands): `drive` itself runs on it, so both measure alike.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Stepper<R: Real, K: Kinematics<R> + Clone> {
-    ep: Episode<R, K>,
+    /// Shared by the copies [`run_episodes`](super::branch::run_episodes)
+    /// makes of a period.
+    ep: Arc<Episode<R, K>>,
     goal: Pose<R>,
     x: K::State,
     mode_index: usize,
@@ -259,7 +283,7 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
                 false_settles: 0,
                 path: Vec::new(),
             },
-            ep,
+            ep: Arc::new(ep),
             pressed: None,
             settled: 0,
             false_settle_distance: 0.0,
@@ -430,6 +454,36 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
     }
 }
 
+/// Starts `ep` behind `link` for `user` (see [`Stepper::start`]), watching
+/// the settles [`drive`] counts.
+pub(super) fn begin<R: Real, K: Kinematics<R> + Clone>(
+    link: &mut dyn ControlLink<R, K>,
+    ep: &Episode<R, K>,
+    user: &SimulatedUser,
+    record: bool,
+) -> Result<Stepper<R, K>> {
+    let mut s = Stepper::start(link, ep.clone(), record)?;
+    // A settle is false when the goal is more than two user steps away
+    // along the dimension (SPEC §12's robustness measure).
+    s.watch_settling(2.0 * user.step(s.outcome().dt));
+    Ok(s)
+}
+
+/// The user's part of one period: a press of the mode button (which takes
+/// the period: no motion on its tick) or a command.
+pub(super) fn user_turn<R: Real, K: Kinematics<R> + Clone>(
+    s: &mut Stepper<R, K>,
+    link: &mut dyn ControlLink<R, K>,
+    user: &mut SimulatedUser,
+) -> Result<Command<R>> {
+    if user.presses_button(s.mode(), s.to_goal(), s.outcome().dt) {
+        s.press(link)?;
+        Ok(Command::zeros())
+    } else {
+        Ok(user.command(s.mode(), s.to_goal()).map(R::lit))
+    }
+}
+
 /// Runs one episode with the controller behind `link`. The user sees the
 /// task-space difference to the intended goal (computed in `R`, widened to
 /// f64), the stop rule likewise; `observe` is called after every tick. With
@@ -441,19 +495,9 @@ pub fn drive<R: Real, K: Kinematics<R> + Clone>(
     record: bool,
     mut observe: impl FnMut(TickRecord<'_, R, K>),
 ) -> Result<Outcome> {
-    let mut s = Stepper::start(link, ep.clone(), record)?;
-    let dt = s.outcome().dt;
-    // A settle is false when the goal is more than two user steps away
-    // along the dimension (SPEC §12's robustness measure).
-    s.watch_settling(2.0 * user.step(dt));
+    let mut s = begin(link, ep, user, record)?;
     while !s.done() {
-        let u: Command<R> = if user.presses_button(s.mode(), s.to_goal(), dt) {
-            // The press takes the period: no motion on its tick.
-            s.press(link)?;
-            Command::zeros()
-        } else {
-            user.command(s.mode(), s.to_goal()).map(R::lit)
-        };
+        let u = user_turn(&mut s, link, user)?;
         s.step(link, &u, &mut observe)?;
     }
     let step = user.step(s.outcome().dt);

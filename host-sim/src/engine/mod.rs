@@ -5,6 +5,7 @@
 //! [`Record::key`] order, are the records of the whole run; the thread
 //! count never changes a bit.
 
+pub mod branch;
 pub mod catalog;
 pub mod config;
 pub mod episode;
@@ -170,6 +171,20 @@ pub trait Study: Sync {
     fn info(&self, trial: &Self::Trial) -> TrialInfo;
     /// Runs one condition on a trial (keeping the path when `record`).
     fn run(&self, trial: &Self::Trial, condition: Condition, record: bool) -> Result<Outcome>;
+    /// Runs each of `conditions` on a trial, the outcomes in their order:
+    /// [`run`](Self::run)'s, bit for bit. A study may share the work its
+    /// conditions have in common ([`branch::run_episodes`]).
+    fn run_conditions(
+        &self,
+        trial: &Self::Trial,
+        conditions: &[Condition],
+        record: bool,
+    ) -> Result<Vec<Outcome>> {
+        conditions
+            .iter()
+            .map(|&c| self.run(trial, c, record))
+            .collect()
+    }
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
     /// The report's sensitivity grids: small sweeps over this study's own
@@ -230,18 +245,18 @@ pub fn for_each_trial<S: Study>(
     let work = |i: u32| -> Result<Vec<Record>> {
         let trial = study.draw(group, i)?;
         let info = study.info(&trial);
-        conditions
+        let outcomes = study.run_conditions(&trial, &conditions, false)?;
+        Ok(conditions
             .iter()
-            .map(|&c| {
-                Ok(Record {
-                    group,
-                    trial: i,
-                    condition: c,
-                    info: info.clone(),
-                    outcome: study.run(&trial, c, false)?,
-                })
+            .zip(outcomes)
+            .map(|(&condition, outcome)| Record {
+                group,
+                trial: i,
+                condition,
+                info: info.clone(),
+                outcome,
             })
-            .collect()
+            .collect())
     };
     in_order(range, CHUNK, progress, work, each)
 }

@@ -145,7 +145,7 @@ impl UserModel {
 
 /// The simulated user of one run: a model, its own noise stream, and an
 /// optional idle probability (the arm study's sparsity).
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct SimulatedUser {
     model: UserModel,
     idle: Option<f64>,

@@ -3,9 +3,11 @@
 //! assistance every 5 s, KL against GRD (ENT and HEU too), and the user
 //! alone as a control; run through the experiment engine.
 
+use crate::engine::branch::run_episodes;
 use crate::engine::catalog::Metric;
 use crate::engine::catalog::Task;
 use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::Precision;
 use crate::engine::episode::{Episode, run_episode_in};
 use crate::engine::layout::{Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
@@ -220,6 +222,24 @@ impl Study for ArmStudy {
             &mut user,
             record,
         )
+    }
+
+    fn run_conditions(
+        &self,
+        t: &ArmTrial,
+        conditions: &[Condition],
+        record: bool,
+    ) -> Result<Vec<Outcome>> {
+        // Shared work only where `run` would run the f64 core.
+        if self.config.precision != Precision::F64 {
+            return conditions.iter().map(|&c| self.run(t, c, record)).collect();
+        }
+        let eps = conditions
+            .iter()
+            .map(|&c| self.episode(t, c))
+            .collect::<Result<Vec<_>>>()?;
+        let user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
+        run_episodes(&eps, &user, record)
     }
 
     fn sensitivity(&self) -> Vec<SensitivityGrid> {

@@ -4,8 +4,10 @@
 pub mod config;
 pub mod ticks;
 
+use crate::engine::branch::run_episodes;
 use crate::engine::catalog::Metric;
 use crate::engine::catalog::{Condition, Group};
+use crate::engine::config::Precision;
 use crate::engine::episode::{Episode, LinkPool, narrow, run_episode_in};
 use crate::engine::layout::{ALPHA, Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
@@ -238,6 +240,21 @@ impl Study for PointStudy {
             &mut user,
             record,
         )
+    }
+
+    fn run_conditions(
+        &self,
+        t: &TrialSetup,
+        conditions: &[Condition],
+        record: bool,
+    ) -> anyhow::Result<Vec<Outcome>> {
+        // Shared work only where `run` would run the f64 core in process.
+        if self.board.is_some() || self.config.precision != Precision::F64 {
+            return conditions.iter().map(|&c| self.run(t, c, record)).collect();
+        }
+        let eps: Vec<_> = conditions.iter().map(|&c| self.episode(t, c)).collect();
+        let user = SimulatedUser::new(self.config.world.user, t.idle, t.user_seed);
+        run_episodes(&eps, &user, record)
     }
 
     fn sensitivity(&self) -> Vec<SensitivityGrid> {
