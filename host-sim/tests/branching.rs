@@ -42,4 +42,22 @@ fn shared_ticks_change_no_outcome() {
     assert!(5 * shared > ticks, "{shared} of {ticks} ticks shared");
     same_outcomes(&points, 3, true);
     same_outcomes(&ArmStudy::mico(ArmConfig::default()), 4, false);
+    // Users whose commands draw on their noise stream (which every branch
+    // copies), that idle, or that press the mode button (before the tick
+    // whose state the members share), and the authors' preset.
+    let configs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    for name in [
+        "noisy-user.toml",
+        "idle-user.toml",
+        "vertex-switching-user.toml",
+        "deadband-user.toml",
+    ] {
+        let config = StudyConfig::from_toml_file(Preset::Paper, &configs.join(name)).unwrap();
+        same_outcomes(&PointStudy::new(config), 8, false);
+    }
+    same_outcomes(
+        &PointStudy::new(StudyConfig::preset(Preset::AuthorsCode)),
+        8,
+        false,
+    );
 }
