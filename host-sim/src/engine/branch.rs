@@ -12,7 +12,7 @@
 use crate::engine::episode::{ControlLink, Episode, InProcess, Stepper, begin, user_turn};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use intent_core::{ControllerConfig, Kinematics, Real};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
@@ -134,17 +134,17 @@ where
                     continue;
                 }
                 let x = *b.stepper.state();
-                let (before, link_before) = (b.stepper.clone(), b.link.clone());
-                b.stepper.step(&mut b.link, &u, |_| {})?;
-                let chosen = b.stepper.mode_index();
+                let link_before = b.link.clone();
+                let t = b.stepper.outcome().steps;
+                let lead = b.link.tick(&u, &x).with_context(|| format!("tick {t}"))?;
+                let chosen = usize::from(lead.mode);
                 let mut stay = vec![b.members[0]];
                 let mut split: Vec<Branch<R, K>> = Vec::new();
                 for &m in &b.members[1..] {
-                    let scheme = eps[m].config.scheme;
-                    // The controller's tick alone tells whether it stays.
                     let mut link = link_before.clone();
-                    link.set_scheme(scheme)?;
-                    let mode = usize::from(link.tick(&u, &x)?.mode);
+                    link.set_scheme(eps[m].config.scheme)?;
+                    let tick = link.tick(&u, &x).with_context(|| format!("tick {t}"))?;
+                    let mode = usize::from(tick.mode);
                     if mode == chosen {
                         stay.push(m);
                     } else if let Some(other) =
@@ -152,10 +152,10 @@ where
                     {
                         other.members.push(m);
                     } else {
-                        // Its own copy of the period, world and metrics too.
-                        let (mut stepper, mut link) = (before.clone(), link_before.clone());
-                        link.set_scheme(scheme)?;
-                        stepper.step(&mut link, &u, |_| {})?;
+                        // Its own copy of the period (the world and the
+                        // metrics too), from before the first member's.
+                        let mut stepper = b.stepper.clone();
+                        stepper.apply(&link, &u, tick, |_| {})?;
                         split.push(Branch {
                             stepper,
                             link,
@@ -164,6 +164,7 @@ where
                         });
                     }
                 }
+                b.stepper.apply(&b.link, &u, lead, |_| {})?;
                 b.members = stay;
                 branches.extend(split);
             }

@@ -14,7 +14,6 @@ use intent_core::{
     SelectionScheme, TickOutput,
 };
 use serde::Serialize;
-use std::sync::Arc;
 
 /// One trial's setting for one controller.
 #[derive(Debug, Clone)]
@@ -233,9 +232,7 @@ pub fn run_episode<R: Real, K: Kinematics<R> + Clone>(
 /// commands): `drive` itself runs on it, so both measure alike.
 #[derive(Debug, Clone)]
 pub struct Stepper<R: Real, K: Kinematics<R> + Clone> {
-    /// Shared by the copies [`run_episodes`](super::branch::run_episodes)
-    /// makes of a period.
-    ep: Arc<Episode<R, K>>,
+    ep: Episode<R, K>,
     goal: Pose<R>,
     x: K::State,
     mode_index: usize,
@@ -283,7 +280,7 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
                 false_settles: 0,
                 path: Vec::new(),
             },
-            ep: Arc::new(ep),
+            ep,
             pressed: None,
             settled: 0,
             false_settle_distance: 0.0,
@@ -366,6 +363,20 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
         }
         let t = self.out.steps;
         let tick = link.tick(u, &self.x).with_context(|| format!("tick {t}"))?;
+        self.apply(link, u, tick, observe)
+    }
+
+    /// The rest of [`step`](Self::step) once the controller behind `link`
+    /// has ticked (`tick`) on the user's command `u` at this state: the
+    /// metrics, the world's step and the stop rule.
+    pub(super) fn apply(
+        &mut self,
+        link: &dyn ControlLink<R, K>,
+        u: &Command<R>,
+        tick: TickOutput<R>,
+        observe: impl FnOnce(TickRecord<'_, R, K>),
+    ) -> Result<TickOutput<R>> {
+        let t = self.out.steps;
         self.mode_index = usize::from(tick.mode);
         observe(TickRecord {
             user: u,
@@ -456,6 +467,7 @@ impl<R: Real, K: Kinematics<R> + Clone> Stepper<R, K> {
 
 /// Starts `ep` behind `link` for `user` (see [`Stepper::start`]), watching
 /// the settles [`drive`] counts.
+#[inline(always)]
 pub(super) fn begin<R: Real, K: Kinematics<R> + Clone>(
     link: &mut dyn ControlLink<R, K>,
     ep: &Episode<R, K>,
@@ -470,7 +482,9 @@ pub(super) fn begin<R: Real, K: Kinematics<R> + Clone>(
 }
 
 /// The user's part of one period: a press of the mode button (which takes
-/// the period: no motion on its tick) or a command.
+/// the period: no motion on its tick) or a command. Inlined: it runs every
+/// period, and a call of its own measurably cost instructions.
+#[inline(always)]
 pub(super) fn user_turn<R: Real, K: Kinematics<R> + Clone>(
     s: &mut Stepper<R, K>,
     link: &mut dyn ControlLink<R, K>,
