@@ -85,16 +85,18 @@ struct Branch<R: Real, K: Kinematics<R> + Clone> {
 ///
 /// Episodes that are the same but for their controllers' mode-selection
 /// scheme run as one episode for as long as their schemes choose alike
-/// (with [`set_branching`] on, the default). The scheme is read only by a
-/// tick that runs mode selection ([`intent_core::Controller::selects_next`]), so until
-/// such a tick chooses differently their controllers, users and worlds
-/// are in the same state, and every other tick is computed once. At each
-/// selecting tick every member's tick is computed from the same state,
-/// with its own scheme (from a copy of the controller with that scheme
-/// set); members that chose the mode the first one chose stay, and the
-/// others branch off in groups by the mode they chose, each group from
-/// its own copy of that tick. In the point study about two fifths of a
-/// trial's ticks are such shared ones.
+/// (with [`set_branching`] on, the default). The scheme is read only by
+/// a tick that runs mode selection
+/// ([`intent_core::Controller::selects_next`]), so until such a tick
+/// chooses differently their controllers, users and worlds are in the
+/// same state, and every other tick is computed once. At each selecting
+/// tick every member's controller ticks from the same state, on a copy
+/// with its own scheme set; members that chose the mode the first one
+/// chose stay, and the others branch off in groups by the mode they
+/// chose, each group from its own copy of the period (world, metrics and
+/// user). In the point study 36-44 % of a trial's ticks repeat an earlier
+/// condition's, and 27-34 % are served by another's tick (the rest of the
+/// repeated ones select).
 pub fn run_episodes<R: Real, K>(
     eps: &[Episode<R, K>],
     user: &SimulatedUser,
