@@ -180,10 +180,7 @@ pub trait Study: Sync {
         conditions: &[Condition],
         record: bool,
     ) -> Result<Vec<Outcome>> {
-        conditions
-            .iter()
-            .map(|&c| self.run(trial, c, record))
-            .collect()
+        run_alone(self, trial, conditions, record)
     }
     /// One paragraph on the protocol, for the report.
     fn protocol(&self) -> String;
@@ -229,6 +226,21 @@ pub fn in_order<T: Send>(
         start = end;
     }
     Ok(())
+}
+
+/// Runs each of `conditions` on `trial` on its own ([`Study::run`]): the
+/// default of [`Study::run_conditions`], and its fallback where a study
+/// cannot share work.
+pub fn run_alone<S: Study + ?Sized>(
+    study: &S,
+    trial: &S::Trial,
+    conditions: &[Condition],
+    record: bool,
+) -> Result<Vec<Outcome>> {
+    conditions
+        .iter()
+        .map(|&c| study.run(trial, c, record))
+        .collect()
 }
 
 /// Runs trials `range` of `group` under every condition, in parallel, and

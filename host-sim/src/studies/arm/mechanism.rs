@@ -12,7 +12,6 @@ use crate::engine::Study;
 use crate::engine::catalog::{Condition, Group, Task};
 use crate::engine::episode::{TickRecord, run_episode};
 use crate::engine::outcome::Outcome;
-use crate::engine::user::SimulatedUser;
 use crate::render::report::{MechanismRow, median};
 use anyhow::{Result, anyhow};
 use intent_core::arm::Arm;
@@ -65,7 +64,7 @@ impl ArmStudy {
         condition: Condition,
         observe: impl FnMut(TickRecord<'_, f64, Arm<f64, 6>>),
     ) -> Result<Outcome> {
-        let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
+        let mut user = self.user(t);
         let ep = self.episode(t, condition)?;
         run_episode(&ep, &mut user, false, observe)
     }

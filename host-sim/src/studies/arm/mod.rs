@@ -12,7 +12,7 @@ use crate::engine::episode::{Episode, run_episode_in};
 use crate::engine::layout::{Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
-use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, trial_seed};
+use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, run_alone, trial_seed};
 use anyhow::{Result, anyhow, bail};
 use intent_core::arm::{Arm, Joints, mico};
 use intent_core::{GoalSet, ModeSet, Pose, SelectionScheme};
@@ -146,6 +146,11 @@ impl ArmStudy {
         }
     }
 
+    /// The trial's simulated user, the same for every condition.
+    pub fn user(&self, t: &ArmTrial) -> SimulatedUser {
+        SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed)
+    }
+
     /// The episode of one trial under one condition.
     pub fn episode(&self, t: &ArmTrial, condition: Condition) -> Result<Episode<f64, Arm<f64, 6>>> {
         let mut config = self.config.controller(condition);
@@ -211,7 +216,7 @@ impl Study for ArmStudy {
     }
 
     fn run(&self, t: &ArmTrial, condition: Condition, record: bool) -> Result<Outcome> {
-        let mut user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
+        let mut user = self.user(t);
         let ep = self.episode(t, condition)?;
         let f32_model = || Ok((mico::<f32>(), t.start.map(|x| x as f32)));
         run_episode_in(
@@ -232,14 +237,13 @@ impl Study for ArmStudy {
     ) -> Result<Vec<Outcome>> {
         // Shared work only where `run` would run the f64 core.
         if self.config.precision != Precision::F64 {
-            return conditions.iter().map(|&c| self.run(t, c, record)).collect();
+            return run_alone(self, t, conditions, record);
         }
         let eps = conditions
             .iter()
             .map(|&c| self.episode(t, c))
             .collect::<Result<Vec<_>>>()?;
-        let user = SimulatedUser::new(self.config.user, Some(t.sparsity), t.user_seed);
-        run_episodes(&eps, &user, record)
+        run_episodes(&eps, &self.user(t), record)
     }
 
     fn sensitivity(&self) -> Vec<SensitivityGrid> {

@@ -12,7 +12,7 @@ use crate::engine::episode::{Episode, LinkPool, narrow, run_episode_in};
 use crate::engine::layout::{ALPHA, Claim, Layout, Unpaired};
 use crate::engine::outcome::Outcome;
 use crate::engine::user::SimulatedUser;
-use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, trial_seed};
+use crate::engine::{SensitivityGrid, Settings, Study, TrialInfo, run_alone, trial_seed};
 use crate::studies::point::config::StudyConfig;
 use intent_core::rotation::{exp_so3, mul3};
 use intent_core::{GoalSet, Inference, ModeSet, PointRobot, Pose, SelectionScheme, Space};
@@ -160,6 +160,11 @@ impl PointStudy {
         }
     }
 
+    /// The trial's simulated user, the same for every condition.
+    pub fn user(&self, t: &TrialSetup) -> SimulatedUser {
+        SimulatedUser::new(self.config.world.user, t.idle, t.user_seed)
+    }
+
     /// The episode of one trial under one condition.
     pub fn episode(&self, setup: &TrialSetup, condition: Condition) -> Episode<f64, PointRobot> {
         let mut config = self.config.controller_config(setup.inference, condition);
@@ -229,7 +234,7 @@ impl Study for PointStudy {
     }
 
     fn run(&self, t: &TrialSetup, condition: Condition, record: bool) -> anyhow::Result<Outcome> {
-        let mut user = SimulatedUser::new(self.config.world.user, t.idle, t.user_seed);
+        let mut user = self.user(t);
         let ep = self.episode(t, condition);
         let f32_model = || Ok((PointRobot { space: t.space }, narrow(&t.start)?));
         run_episode_in(
@@ -250,11 +255,10 @@ impl Study for PointStudy {
     ) -> anyhow::Result<Vec<Outcome>> {
         // Shared work only where `run` would run the f64 core in process.
         if self.board.is_some() || self.config.precision != Precision::F64 {
-            return conditions.iter().map(|&c| self.run(t, c, record)).collect();
+            return run_alone(self, t, conditions, record);
         }
         let eps: Vec<_> = conditions.iter().map(|&c| self.episode(t, c)).collect();
-        let user = SimulatedUser::new(self.config.world.user, t.idle, t.user_seed);
-        run_episodes(&eps, &user, record)
+        run_episodes(&eps, &self.user(t), record)
     }
 
     fn sensitivity(&self) -> Vec<SensitivityGrid> {
@@ -458,7 +462,7 @@ mod tests {
         assert!(matches!(setup.inference, Inference::Dnf(_)));
         let goal = setup.goals.poses()[setup.intended];
         let kl = study.episode(&setup, Condition::Scheme(SelectionScheme::Kl));
-        let mut user = SimulatedUser::new(study.config.world.user, setup.idle, setup.user_seed);
+        let mut user = study.user(&setup);
         let mut ticks = Vec::new();
         let o = run_episode(&kl, &mut user, false, |t| {
             ticks.push((

@@ -162,7 +162,7 @@ fn log_in<R: Real>(
 /// precision, same user seed), logging every tick. Not for a study whose
 /// controller runs on a board.
 pub fn log_run(study: &PointStudy, setup: &TrialSetup, condition: Condition) -> Result<Logged> {
-    let mut user = SimulatedUser::new(study.config.world.user, setup.idle, setup.user_seed);
+    let mut user = study.user(setup);
     let ep = study.episode(setup, condition);
     let (outcome, ticks, end) = match study.config.precision {
         Precision::F64 => log_in(&ep, &mut user)?,
